@@ -277,7 +277,7 @@ int runTopicPub(const CommonOptions& common, const PubOptions& options) {
                 << type->ros_name << "\n";
       return 2;
     }
-    qos = entry->qos;
+    qos = entry->qos.writer;
   }
   dds::PublisherBase pub(node->participant(), type->descriptor, toDdsTopicName(topic), qos);
   const uint64_t times = options.once ? 1 : options.times;

@@ -118,7 +118,7 @@ RplidarNode::RplidarNode(Node& node, const Params& p)
       session_(sessionParams(p)),
       backoff_(backoffParams(p), std::hash<std::string>{}(p.device)),
       buffer_(4096) {
-  scan_pub_ = node.createPublisher<msg::LaserScan>(p.topic, topics::kScanFront.qos);
+  scan_pub_ = node.createPublisher<msg::LaserScan>(p.topic, topics::kScanFront.qos.writer);
   diag_pub_ = node.createPublisher(topics::kDiagnostics);
   node.createTimer(std::chrono::milliseconds(p.poll_period_ms), [this] { tick(); });
   node.createTimer(

@@ -30,7 +30,7 @@ class ScanMonitor {
   ScanMonitor(amr::Node& node, const Params& p) : node_(node), p_(p) {
     name_ = node.resolveTopic(p.scan_topic);
     sub_ = node.createSubscription<amr::msg::LaserScan>(
-        p.scan_topic, amr::topics::kScanFront.qos,
+        p.scan_topic, amr::topics::kScanFront.qos.reader,
         [this](const amr::msg::LaserScan& s, const amr::dds::SampleInfo&) { onScan(s); });
     diag_pub_ = node.createPublisher(amr::topics::kDiagnostics);
     node.createTimer(std::chrono::seconds(1), [this] { report(); });

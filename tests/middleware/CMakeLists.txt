@@ -7,6 +7,7 @@ amr_add_test(test_messages
 
 amr_add_test(test_runtime
   SOURCES test_names.cpp test_config_path.cpp test_pubsub.cpp test_processes.cpp test_cli.cpp
+          test_qos_matching.cpp
   DEPS amr::amr_runtime amr::amr_msgs_reflection
   TIMEOUT 120)
 target_include_directories(test_runtime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${AMR_SOURCE_DIR}/tests/common)

@@ -65,7 +65,7 @@ class TestPeer {
           });
     } else if (p.mode == "cmd-pub") {
       // The command QoS of the catalogue (liveliness lease), on the test's own topic name.
-      cmd_pub_ = node.createPublisher<amr::msg::Twist>(p.topic, amr::topics::kCmdVel.qos);
+      cmd_pub_ = node.createPublisher<amr::msg::Twist>(p.topic, amr::topics::kCmdVel.qos.writer);
       node.createTimer(period, [this] {
         amr::msg::Twist t{};
         t.linear.x = 0.1;

@@ -68,7 +68,7 @@ TEST(Processes, SubscriberLearnsPublisherWasKilled) {
   };
   uint64_t received = 0;
   auto sub = node.createSubscription<amr::msg::Twist>(
-      t, amr::topics::kCmdVel.qos,
+      t, amr::topics::kCmdVel.qos.reader,
       [&](const amr::msg::Twist&, const amr::dds::SampleInfo&) { ++received; }, ev);
   ChildProcess pub(peer(),
                    {"--name", "commander", "--param", "mode:=cmd-pub", "--param", "topic:=" + t});

@@ -72,7 +72,7 @@ class Listener {
     o.log_level = "warn";
     node_ = std::make_unique<amr::Node>(o);
     scan_sub_ = node_->createSubscription<amr::msg::LaserScan>(
-        topic, amr::topics::kScanFront.qos,
+        topic, amr::topics::kScanFront.qos.reader,
         [this](const amr::msg::LaserScan& s, const amr::dds::SampleInfo&) {
           ScanCopy c;
           c.frame_id = std::string(amr::dds::view(s.header.frame_id));

@@ -12,34 +12,9 @@ CatalogueEntry entry(const Topic<T>& t) {
 }  // namespace
 
 const std::vector<CatalogueEntry>& catalogue() {
-  static const std::vector<CatalogueEntry> all = {
-      entry(kScanFront),
-      entry(kScanRear),
-      entry(kScan),
-      entry(kImu),
-      entry(kDepthFront),
-      entry(kDepthFrontInfo),
-      entry(kDepthRear),
-      entry(kDepthRearInfo),
-      entry(kOdom),
-      entry(kJointStates),
-      entry(kTf),
-      entry(kTfStatic),
-      entry(kBaseState),
-      entry(kDiagnostics),
-      entry(kBaseClearErrors),
-      entry(kCmdVel),
-      entry(kMap),
-      entry(kPlan),
-      entry(kTrackedObstacles),
-      entry(kNavigationGoal),
-      entry(kNavigationCancel),
-      entry(kNavigationStatus),
-      entry(kClock),
-      entry(kSimGroundTruth),
-      entry(kSimObstacles),
-      entry(kSimEvents),
-  };
+#define AMR_CATALOGUE_ENTRY(var, type, topic_name, profile_call) entry(var),
+  static const std::vector<CatalogueEntry> all = {AMR_TOPIC_CATALOGUE(AMR_CATALOGUE_ENTRY)};
+#undef AMR_CATALOGUE_ENTRY
   return all;
 }
 

@@ -65,4 +65,49 @@ inline Qos latched(int32_t depth = 1) {
 }
 
 }  // namespace qos
+
+// What our writers offer and our readers request on one topic. DDS matches a pair when the
+// writer offers at least what the reader requests (reliability, durability, deadline,
+// liveliness). So writers offer the strongest QoS a ROS 2 tool may ask for and readers
+// request the weakest that still does the job: both then match ROS 2 peers (docs/topics.md).
+struct TopicQos {
+  Qos writer;
+  Qos reader;
+  bool operator==(const TopicQos&) const = default;
+};
+
+namespace profile {
+
+// Sensors: readers are best effort (a late scan is worthless; matches SensorDataQoS and default
+// writers alike), writers reliable so that default-QoS readers (`ros2 topic echo`) match too.
+// A reliable keep-last writer never blocks; best-effort readers get no retransmissions.
+inline TopicQos sensor(int32_t depth = 5) {
+  return {qos::state(depth), qos::sensor(depth)};
+}
+
+// Commands: keep last 1 both ways. Our writers offer a liveliness lease so that a receiver
+// learns of a dead commander; readers request none (infinite), which matches ROS 2 default-QoS
+// writers and still reports liveliness changes of writers that offer a finite lease.
+inline TopicQos command(std::optional<Duration> writer_lease = {}) {
+  return {qos::command({}, writer_lease), qos::command()};
+}
+
+// State and events: reliable, volatile both ways (ROS 2 default QoS).
+inline TopicQos state(int32_t depth = 10) {
+  return {qos::state(depth), qos::state(depth)};
+}
+
+// Latched: reliable, transient local both ways, as ROS 2 latched topics (map_server,
+// robot_state_publisher). A volatile reader would miss the one sample published at start.
+inline TopicQos latched(int32_t depth = 1) {
+  return {qos::latched(depth), qos::latched(depth)};
+}
+
+// Simulated time: the reader is best effort keep last 1 (rclcpp's ClockQoS, what Gazebo
+// offers); the writer is reliable so that default-QoS readers match as well.
+inline TopicQos clock() {
+  return {qos::state(1), qos::sensor(1)};
+}
+
+}  // namespace profile
 }  // namespace amr::dds

@@ -62,7 +62,7 @@ class Node {
   }
   template <dds::DdsMessage T>
   std::shared_ptr<dds::Publisher<T>> createPublisher(const topics::Topic<T>& topic) {
-    return createPublisher<T>(topic.name, topic.qos);
+    return createPublisher<T>(topic.name, topic.qos.writer);
   }
 
   template <dds::DdsMessage T>
@@ -79,7 +79,8 @@ class Node {
   std::shared_ptr<dds::Subscription<T>> createSubscription(
       const topics::Topic<T>& topic, typename dds::Subscription<T>::Callback callback,
       dds::SubscriptionEvents events = {}) {
-    return createSubscription<T>(topic.name, topic.qos, std::move(callback), std::move(events));
+    return createSubscription<T>(topic.name, topic.qos.reader, std::move(callback),
+                                 std::move(events));
   }
 
   // Untyped subscription (the CLI echoes topics whose type is only known at run time).

@@ -15,62 +15,64 @@ template <class T>
 struct Topic {
   using Message = T;
   std::string_view name;
-  dds::Qos qos;
+  dds::TopicQos qos;  // writer and reader sides (dds::profile)
 };
 
 using namespace std::chrono_literals;
 
-// How quickly a subscriber learns that a command publisher died (liveliness lease).
+// How quickly a subscriber learns that one of our command publishers died: the liveliness
+// lease our writers offer. Readers request none, so ROS 2 default-QoS writers match too.
 inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
 
-// Sensors
-inline const Topic<msg::LaserScan> kScanFront{"scan_front", dds::qos::sensor()};
-inline const Topic<msg::LaserScan> kScanRear{"scan_rear", dds::qos::sensor()};
-inline const Topic<msg::LaserScan> kScan{"scan", dds::qos::sensor()};  // fused 360 degree scan
-inline const Topic<msg::Imu> kImu{"imu", dds::qos::sensor(20)};
-inline const Topic<msg::Image> kDepthFront{"camera_front/depth/image_rect_raw",
-                                           dds::qos::sensor(2)};
-inline const Topic<msg::CameraInfo> kDepthFrontInfo{"camera_front/depth/camera_info",
-                                                    dds::qos::sensor(2)};
-inline const Topic<msg::Image> kDepthRear{"camera_rear/depth/image_rect_raw", dds::qos::sensor(2)};
-inline const Topic<msg::CameraInfo> kDepthRearInfo{"camera_rear/depth/camera_info",
-                                                   dds::qos::sensor(2)};
+// The catalogue, written once: X(variable, message type, relative name, dds::profile QoS).
+// Each line declares `topics::<variable>` below and an entry of catalogue().
+// clang-format off
+#define AMR_TOPIC_CATALOGUE(X)                                                                  \
+  /* Sensors */                                                                                 \
+  X(kScanFront, LaserScan, "scan_front", sensor())                                              \
+  X(kScanRear, LaserScan, "scan_rear", sensor())                                                \
+  X(kScan, LaserScan, "scan", sensor()) /* fused 360 degree scan */                             \
+  X(kImu, Imu, "imu", sensor(20))                                                               \
+  X(kDepthFront, Image, "camera_front/depth/image_rect_raw", sensor(2))                         \
+  X(kDepthFrontInfo, CameraInfo, "camera_front/depth/camera_info", sensor(2))                   \
+  X(kDepthRear, Image, "camera_rear/depth/image_rect_raw", sensor(2))                           \
+  X(kDepthRearInfo, CameraInfo, "camera_rear/depth/camera_info", sensor(2))                     \
+  /* Robot state; joint_states is read best effort, as robot_state_publisher does */           \
+  X(kOdom, Odometry, "odom", state(10))                                                         \
+  X(kJointStates, JointState, "joint_states", sensor(10))                                       \
+  X(kTf, TFMessage, "tf", state(100))                                                           \
+  X(kTfStatic, TFMessage, "tf_static", latched())                                               \
+  X(kBaseState, BaseState, "base_state", state(10))                                             \
+  X(kDiagnostics, DiagnosticArray, "diagnostics", state(20))                                    \
+  X(kBaseClearErrors, BaseClearErrors, "base/clear_errors", state(5))                           \
+  /* Commands: keep last 1; our writers offer a lease so the base stops when they die */        \
+  X(kCmdVel, Twist, "cmd_vel", command(kCommandLease))                                          \
+  /* Maps, plans and navigation */                                                              \
+  X(kMap, OccupancyGrid, "map", latched())                                                      \
+  X(kPlan, Path, "plan", state(1))                                                              \
+  X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
+  X(kNavigationGoal, NavigationGoal, "navigate/goal", latched())                                \
+  X(kNavigationCancel, NavigationCancel, "navigate/cancel", state(5))                           \
+  X(kNavigationStatus, NavigationStatus, "navigate/status", latched())                          \
+  /* Simulated time (rclcpp ClockQoS on the reader side) */                                     \
+  X(kClock, Clock, "clock", clock())                                                            \
+  /* Simulator ground truth: for tests and metrics only, never read by navigation nodes.     */ \
+  /* sim/events is latched with history so a late subscriber still sees the run's events.   */ \
+  X(kSimGroundTruth, Odometry, "sim/ground_truth", state(10))                                   \
+  X(kSimObstacles, SimObstacleArray, "sim/obstacles", state(5))                                 \
+  X(kSimEvents, SimEvent, "sim/events", latched(100))
+// clang-format on
 
-// Robot state
-inline const Topic<msg::Odometry> kOdom{"odom", dds::qos::state(10)};
-inline const Topic<msg::JointState> kJointStates{"joint_states", dds::qos::state(10)};
-inline const Topic<msg::TFMessage> kTf{"tf", dds::qos::state(100)};
-inline const Topic<msg::TFMessage> kTfStatic{"tf_static", dds::qos::latched()};
-inline const Topic<msg::BaseState> kBaseState{"base_state", dds::qos::state(10)};
-inline const Topic<msg::DiagnosticArray> kDiagnostics{"diagnostics", dds::qos::state(20)};
-inline const Topic<msg::BaseClearErrors> kBaseClearErrors{"base/clear_errors", dds::qos::state(5)};
-
-// Commands: keep last 1, and a liveliness lease so the base can stop when the sender dies.
-inline const Topic<msg::Twist> kCmdVel{"cmd_vel", dds::qos::command({}, kCommandLease)};
-
-// Maps, plans and navigation
-inline const Topic<msg::OccupancyGrid> kMap{"map", dds::qos::latched()};
-inline const Topic<msg::Path> kPlan{"plan", dds::qos::state(1)};
-inline const Topic<msg::TrackedObstacleArray> kTrackedObstacles{"tracked_obstacles",
-                                                                dds::qos::state(5)};
-inline const Topic<msg::NavigationGoal> kNavigationGoal{"navigate/goal", dds::qos::latched()};
-inline const Topic<msg::NavigationCancel> kNavigationCancel{"navigate/cancel", dds::qos::state(5)};
-inline const Topic<msg::NavigationStatus> kNavigationStatus{"navigate/status", dds::qos::latched()};
-
-// Simulated time
-inline const Topic<msg::Clock> kClock{"clock", dds::qos::state(1)};
-
-// Simulator ground truth: for tests and metrics only, never consumed by navigation nodes.
-inline const Topic<msg::Odometry> kSimGroundTruth{"sim/ground_truth", dds::qos::state(10)};
-inline const Topic<msg::SimObstacleArray> kSimObstacles{"sim/obstacles", dds::qos::state(5)};
-// Latched with history so a subscriber that joins late still sees the events of the run.
-inline const Topic<msg::SimEvent> kSimEvents{"sim/events", dds::qos::latched(100)};
+#define AMR_DECLARE_TOPIC(var, type, topic_name, profile_call) \
+  inline const Topic<msg::type> var{topic_name, dds::profile::profile_call};
+AMR_TOPIC_CATALOGUE(AMR_DECLARE_TOPIC)
+#undef AMR_DECLARE_TOPIC
 
 // Name, ROS type and QoS of every catalogue topic, for tools that only know a topic's name.
 struct CatalogueEntry {
   std::string_view name;
   std::string_view ros_type;
-  dds::Qos qos;
+  dds::TopicQos qos;
 };
 const std::vector<CatalogueEntry>& catalogue();
 // The catalogue entry whose relative name equals `ros_name` without its namespace prefix
