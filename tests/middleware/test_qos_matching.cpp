@@ -67,7 +67,7 @@ std::map<std::string, Expectation> expectations() {
       {"map", latched},
       {"plan", state},
       {"tracked_obstacles", state},
-      {"navigate/goal", latched},
+      {"navigate/goal", state},
       {"navigate/cancel", state},
       {"navigate/status", latched},
       {"clock", {{"default", "clock"}, {"default", "clock"}}},

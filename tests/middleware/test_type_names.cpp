@@ -57,7 +57,8 @@ TEST(TypeNames, FieldLayoutMirrorsRos2) {
   amr::msg::CameraInfo ci{};
   EXPECT_EQ(sizeof(ci.p) / sizeof(double), 12u);
   EXPECT_EQ(amr::msg::DiagnosticStatusConstants::ERROR, 2);
-  EXPECT_EQ(amr::msg::NavigationStatusConstants::SUCCEEDED, 3);
+  EXPECT_EQ(amr::msg::NavigationStatusConstants::SUCCEEDED, 5);
+  EXPECT_EQ(amr::msg::NavigationStatusConstants::REJECTED, 8);
   static_assert(std::is_same_v<decltype(amr::msg::OccupancyGrid{}.data._buffer), int8_t*>);
   static_assert(std::is_same_v<decltype(amr::msg::Image{}.data._buffer), uint8_t*>);
   static_assert(std::is_same_v<decltype(amr::msg::LaserScan{}.ranges._buffer), float*>);

@@ -51,7 +51,8 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kMap, OccupancyGrid, "map", latched())                                                      \
   X(kPlan, Path, "plan", state(1))                                                              \
   X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
-  X(kNavigationGoal, NavigationGoal, "navigate/goal", latched())                                \
+  /* goals are acknowledged on navigate/status, not latched (docs/navigation-protocol.md) */    \
+  X(kNavigationGoal, NavigationGoal, "navigate/goal", state(10))                                \
   X(kNavigationCancel, NavigationCancel, "navigate/cancel", state(5))                           \
   X(kNavigationStatus, NavigationStatus, "navigate/status", latched())                          \
   /* Simulated time (rclcpp ClockQoS on the reader side) */                                     \
