@@ -3,6 +3,7 @@
 set(AMR_LIBS
   params        # YAML parameters into plain structs (no DDS)
   geometry      # SE(2)/SE(3) on Eigen
+  grid          # grid geometry and the shared grid ray caster
   tf            # transform buffer
   kinematics    # Mecanum kinematics, limiting, wheel odometry
   robot_model   # URDF (urdfdom)

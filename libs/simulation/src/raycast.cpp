@@ -24,6 +24,7 @@ bool clipSlab(double o, double d, double lo, double hi, double& t0, double& t1) 
 GridMask::GridMask(const maps::OccupancyGrid& grid)
     : width_(grid.width),
       height_(grid.height),
+      size_{grid.width, grid.height},
       resolution_(grid.resolution_m),
       inv_resolution_(1.0 / grid.resolution_m),
       origin_x_(grid.origin.x),

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "amr/geometry/se2.hpp"
+#include "amr/grid/raycast.hpp"
 #include "amr/maps/occupancy_grid.hpp"
 #include "amr/simulation/scenario.hpp"
 
@@ -44,52 +45,30 @@ class GridMask {
   Eigen::Vector2d cellCentre(std::int64_t ix, std::int64_t iy) const;
   double originYaw() const { return origin_yaw_; }
 
-  /// Amanatides-Woo traversal of the ray origin + t * direction (grid frame, metres;
-  /// direction need not be unit) for t in [0, t_max]. For every occupied cell crossed, calls
-  /// hit(t_enter, t_exit) which returns the hit distance or +inf to continue. Returns the first
-  /// hit or +inf. Stops when the ray leaves the grid.
+  /// First hit along origin + t * direction (grid frame, metres; direction need not be unit)
+  /// for t in [0, t_max], by the shared grid traversal (amr/grid/raycast.hpp). For every
+  /// occupied cell crossed, calls hit(t_enter, t_exit) which returns the hit distance or +inf
+  /// to continue. Returns the first hit or +inf.
   template <typename HitInCell>
   double cast(const Eigen::Vector2d& origin, const Eigen::Vector2d& direction, double t_max,
               const HitInCell& hit) const {
-    const double gx = origin.x() * inv_resolution_;
-    const double gy = origin.y() * inv_resolution_;
-    const double dx = direction.x() * inv_resolution_;
-    const double dy = direction.y() * inv_resolution_;
-    std::int64_t ix = static_cast<std::int64_t>(std::floor(gx));
-    std::int64_t iy = static_cast<std::int64_t>(std::floor(gy));
-    const std::int64_t step_x = dx > 0.0 ? 1 : -1;
-    const std::int64_t step_y = dy > 0.0 ? 1 : -1;
-    const double delta_x = dx != 0.0 ? std::abs(1.0 / dx) : kInf;
-    const double delta_y = dy != 0.0 ? std::abs(1.0 / dy) : kInf;
-    double next_x = dx > 0.0   ? (static_cast<double>(ix) + 1.0 - gx) / dx
-                    : dx < 0.0 ? (gx - static_cast<double>(ix)) / -dx
-                               : kInf;
-    double next_y = dy > 0.0   ? (static_cast<double>(iy) + 1.0 - gy) / dy
-                    : dy < 0.0 ? (gy - static_cast<double>(iy)) / -dy
-                               : kInf;
-    double t = 0.0;
-    while (t <= t_max && inBounds(ix, iy)) {
-      const double t_exit = std::min(next_x, next_y);
-      if (mask_[static_cast<std::size_t>(iy * width_ + ix)] != 0) {
-        const double h = hit(t, std::min(t_exit, t_max));
-        if (h < kInf) return h;
-      }
-      if (next_x < next_y) {
-        ix += step_x;
-        t = next_x;
-        next_x += delta_x;
-      } else {
-        iy += step_y;
-        t = next_y;
-        next_y += delta_y;
-      }
-    }
-    return kInf;
+    double result = kInf;
+    grid::traverseRayCells(size_, origin * inv_resolution_, direction * inv_resolution_, t_max,
+                           [&](const grid::CellVisit& v) {
+                             if (mask_[static_cast<std::size_t>(v.cell.y * width_ + v.cell.x)] == 0)
+                               return grid::Visit::kContinue;
+                             const double h = hit(v.t_enter, v.t_exit);
+                             if (h == kInf) return grid::Visit::kContinue;
+                             result = h;
+                             return grid::Visit::kStop;
+                           });
+    return result;
   }
 
  private:
   std::int64_t width_ = 0;
   std::int64_t height_ = 0;
+  grid::GridSize size_;
   double resolution_ = 0.05;
   double inv_resolution_ = 20.0;
   double origin_x_ = 0.0;
