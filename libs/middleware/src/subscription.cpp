@@ -34,6 +34,28 @@ SubscriptionBase::SubscriptionBase(Participant& participant, const dds_topic_des
         "cannot set status mask on '" + dds_topic_name + "'");
 }
 
+template <class Fn>
+void SubscriptionBase::guarded(std::string_view callback, Fn&& fn) noexcept {
+  // A throwing callback is a programming error; contain it here rather than crash a control
+  // loop, and make it visible through the handler (the node logs it).
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    reportError(callback, e.what());
+  } catch (...) {
+    reportError(callback, "unknown exception");
+  }
+}
+
+void SubscriptionBase::reportError(std::string_view callback, std::string_view what) noexcept {
+  ++callback_errors_;
+  if (!error_handler_) return;
+  try {
+    error_handler_(*this, callback, what);
+  } catch (...) {
+  }
+}
+
 void SubscriptionBase::process() {
   dispatchStatus();
   takeSamples();
@@ -49,23 +71,29 @@ void SubscriptionBase::dispatchStatus() {
     dds_liveliness_changed_status_t st{};
     if (dds_get_liveliness_changed_status(reader_.handle(), &st) == DDS_RETCODE_OK &&
         events_.on_liveliness_changed) {
-      events_.on_liveliness_changed(LivelinessChanged{
-          static_cast<int32_t>(st.alive_count), static_cast<int32_t>(st.not_alive_count),
-          st.alive_count_change, st.not_alive_count_change});
+      guarded("liveliness event callback", [&] {
+        events_.on_liveliness_changed(LivelinessChanged{
+            static_cast<int32_t>(st.alive_count), static_cast<int32_t>(st.not_alive_count),
+            st.alive_count_change, st.not_alive_count_change});
+      });
     }
   }
   if (status & DDS_REQUESTED_DEADLINE_MISSED_STATUS) {
     dds_requested_deadline_missed_status_t st{};
     if (dds_get_requested_deadline_missed_status(reader_.handle(), &st) == DDS_RETCODE_OK &&
         events_.on_deadline_missed) {
-      events_.on_deadline_missed(DeadlineMissed{st.total_count, st.total_count_change});
+      guarded("deadline event callback", [&] {
+        events_.on_deadline_missed(DeadlineMissed{st.total_count, st.total_count_change});
+      });
     }
   }
   if (status & DDS_SUBSCRIPTION_MATCHED_STATUS) {
     dds_subscription_matched_status_t st{};
     if (dds_get_subscription_matched_status(reader_.handle(), &st) == DDS_RETCODE_OK &&
         events_.on_matched) {
-      events_.on_matched(MatchedChanged{st.current_count, st.current_count_change});
+      guarded("matched event callback", [&] {
+        events_.on_matched(MatchedChanged{st.current_count, st.current_count_change});
+      });
     }
   }
 }
@@ -83,14 +111,10 @@ void SubscriptionBase::takeSamples() {
       if (!si.valid_data) continue;  // instance state change only
       ++samples_received_;
       if (callback_) {
-        // Callbacks must not throw into the executor; a throwing callback is a programming error
-        // we contain here rather than crash a control loop.
-        try {
+        guarded("subscription callback", [&] {
           callback_(samples[static_cast<std::size_t>(i)],
                     SampleInfo{si.source_timestamp, si.publication_handle});
-        } catch (...) {
-          ++callback_errors_;
-        }
+        });
       }
     }
     (void)dds_return_loan(reader_.handle(), samples.data(), n);
@@ -128,6 +152,7 @@ void SerializedSubscription::process() {
           callback_(std::span<const uint8_t>(buffer_.data(), size),
                     SampleInfo{si.source_timestamp, si.publication_handle});
         } catch (...) {
+          ++callback_errors_;
         }
       }
     }

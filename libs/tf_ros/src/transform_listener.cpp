@@ -20,10 +20,28 @@ TransformListener::TransformListener(Node& node, tf::TransformBuffer& buffer, Li
   tf_static_sub_ = node.createSubscription(
       topics::kTfStatic,
       [this](const msg::TFMessage& m, const dds::SampleInfo&) { onMessage(m, true); });
+  time_jump_id_ = node.onTimeJump([this](const TimeJump& jump) { onTimeJump(jump); });
+}
+
+TransformListener::~TransformListener() {
+  node_.removeTimeJumpCallback(time_jump_id_);
 }
 
 ListenerCounters TransformListener::counters() const {
-  return {messages_.load(), accepted_.load(), rejected_.load()};
+  return {messages_.load(), accepted_.load(), rejected_.load(), clears_.load()};
+}
+
+void TransformListener::onTimeJump(const TimeJump& jump) {
+  node_.log().warn(
+      "detected jump back in time of {:.3f} s ({:.3f} s -> {:.3f} s): clearing the transform "
+      "buffer ({} static transforms kept)",
+      static_cast<double>(jump.previous_ns - jump.current_ns) * 1e-9,
+      static_cast<double>(jump.previous_ns) * 1e-9, static_cast<double>(jump.current_ns) * 1e-9,
+      statics_.size());
+  buffer_.clear();
+  clears_.fetch_add(1);
+  for (const auto& [child, transform] : statics_)
+    (void)buffer_.setTransform(transform, true);  // accepted before, into an empty buffer
 }
 
 void TransformListener::onMessage(const msg::TFMessage& message, bool is_static) {
@@ -33,6 +51,7 @@ void TransformListener::onMessage(const msg::TFMessage& message, bool is_static)
     const tf::SetStatus status = buffer_.setTransform(t, is_static);
     if (tf::isAccepted(status)) {
       accepted_.fetch_add(1);
+      if (is_static) statics_.insert_or_assign(t.child_frame, t);
       continue;
     }
     rejected_.fetch_add(1);

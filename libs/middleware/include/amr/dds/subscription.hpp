@@ -7,6 +7,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "amr/dds/entity.hpp"
@@ -56,6 +57,12 @@ class Waitable {
 class SubscriptionBase : public Waitable {
  public:
   using RawCallback = std::function<void(const void* sample, const SampleInfo& info)>;
+  // Told about each callback that threw, after it was counted: `callback` is "subscription
+  // callback" (data) or "liveliness|deadline|matched event callback", `what` the exception's
+  // what() or "unknown exception". Runs on the thread that calls process(); what it throws is
+  // ignored.
+  using ErrorHandler = std::function<void(const SubscriptionBase& subscription,
+                                          std::string_view callback, std::string_view what)>;
   SubscriptionBase(Participant& participant, const dds_topic_descriptor* type,
                    const std::string& dds_topic_name, const Qos& qos, RawCallback callback,
                    SubscriptionEvents events = {});
@@ -68,19 +75,25 @@ class SubscriptionBase : public Waitable {
 
   uint32_t publisherCount() const;
   uint64_t samplesReceived() const { return samples_received_; }
-  // Callbacks that threw: counted and contained, never propagated into the executor.
+  // Callbacks (data and events) that threw anything: counted, reported to the error handler
+  // and contained, never propagated into the executor.
   uint64_t callbackErrors() const { return callback_errors_; }
+  void setErrorHandler(ErrorHandler handler) { error_handler_ = std::move(handler); }
   const std::string& topicName() const { return topic_name_; }
   const Qos& qos() const { return qos_; }
 
  private:
   void dispatchStatus();
   void takeSamples();
+  template <class Fn>
+  void guarded(std::string_view callback, Fn&& fn) noexcept;
+  void reportError(std::string_view callback, std::string_view what) noexcept;
 
   std::string topic_name_;
   Qos qos_;
   RawCallback callback_;
   SubscriptionEvents events_;
+  ErrorHandler error_handler_;
   Entity topic_;
   Entity reader_;
   uint64_t samples_received_ = 0;
@@ -97,6 +110,7 @@ class SerializedSubscription : public Waitable {
   EntityHandle waitHandle() const override { return reader_.handle(); }
   void process() override;
   uint64_t samplesReceived() const { return samples_received_; }
+  uint64_t callbackErrors() const { return callback_errors_; }  // contained, never propagated
 
  private:
   Callback callback_;
@@ -104,6 +118,7 @@ class SerializedSubscription : public Waitable {
   Entity reader_;
   std::vector<uint8_t> buffer_;
   uint64_t samples_received_ = 0;
+  uint64_t callback_errors_ = 0;
 };
 
 template <DdsMessage T>

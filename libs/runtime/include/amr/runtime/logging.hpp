@@ -28,6 +28,9 @@ class Logger {
     logger_->error(fmt, std::forward<Args>(args)...);
   }
   spdlog::logger& raw() { return *logger_; }
+  // Sends every line to `sink` too (tests capture the output with an ostream sink). Not
+  // thread-safe: add sinks before the node spins.
+  void addSink(spdlog::sink_ptr sink) { logger_->sinks().push_back(std::move(sink)); }
 
  private:
   std::shared_ptr<spdlog::logger> logger_;

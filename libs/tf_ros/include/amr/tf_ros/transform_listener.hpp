@@ -1,11 +1,20 @@
 // Fills a TransformBuffer from /tf and /tf_static (like tf2_ros::TransformListener, but on the
 // node's own executor: the buffer is updated on the thread that spins the node).
+//
+// When the node's clock jumps back (Node::onTimeJump: /clock restarted by a simulator or a
+// looping bag), the buffer is cleared with a warning, as tf2_ros does: otherwise new data is
+// refused as too old and lookups use stale samples. Unlike tf2_ros, the static transforms this
+// listener received are put back at once: they hold at every time, and /tf_static being
+// transient local does not help an existing reader (the latched sample is delivered only on
+// matching), so after a clear tf2 loses them until their publisher restarts.
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
@@ -16,6 +25,7 @@ struct ListenerCounters {
   std::uint64_t messages = 0;  // TFMessages received on both topics
   std::uint64_t accepted = 0;  // transforms the buffer stored
   std::uint64_t rejected = 0;  // transforms the buffer refused (see tf::SetStatus)
+  std::uint64_t clears = 0;    // buffer clears after a jump back in time
 };
 
 struct ListenerParams {
@@ -27,6 +37,7 @@ class TransformListener {
   // Subscribes to topics::kTf and topics::kTfStatic of `node`. The buffer must outlive the
   // listener; the listener must outlive spinning the node.
   TransformListener(Node& node, tf::TransformBuffer& buffer, ListenerParams params = {});
+  ~TransformListener();
   TransformListener(const TransformListener&) = delete;
   TransformListener& operator=(const TransformListener&) = delete;
 
@@ -35,6 +46,7 @@ class TransformListener {
 
  private:
   void onMessage(const msg::TFMessage& message, bool is_static);
+  void onTimeJump(const TimeJump& jump);
 
   Node& node_;
   tf::TransformBuffer& buffer_;
@@ -45,6 +57,9 @@ class TransformListener {
   std::atomic<std::uint64_t> messages_{0};
   std::atomic<std::uint64_t> accepted_{0};
   std::atomic<std::uint64_t> rejected_{0};
+  std::atomic<std::uint64_t> clears_{0};
+  std::map<std::string, tf::StampedTransform, std::less<>> statics_;  // by child frame
+  uint64_t time_jump_id_ = 0;
   std::shared_ptr<dds::Subscription<msg::TFMessage>> tf_sub_;
   std::shared_ptr<dds::Subscription<msg::TFMessage>> tf_static_sub_;
 };
