@@ -557,9 +557,14 @@ TEST(MecanumBaseProcess, LinkDownIsReportedRetriedWithoutSpinningAndRecovers) {
   ::unlink(socket.c_str());
 }
 
-TEST(MecanumBaseProcess, ShutdownSendsZeroThenStopsAndTfCanBeSwitchedOff) {
+// Every signal that ends the base sends the zero command first (SIGHUP: the SSH terminal that
+// started it was closed), and the node exits 0.
+class MecanumBaseShutdown : public ::testing::TestWithParam<int> {};
+
+TEST_P(MecanumBaseShutdown, SignalSendsZeroThenStopsAndTfCanBeSwitchedOff) {
+  const int sig = GetParam();
   Observer obs("mb_shutdown");
-  Rig rig("shutdown", {}, {"publish_tf:=false"});
+  Rig rig("shutdown" + std::to_string(sig), {}, {"publish_tf:=false"});
   ASSERT_TRUE(obs.driveUntil(
       twist(0.2, 0.0, 0.0),
       [&] {
@@ -570,7 +575,7 @@ TEST(MecanumBaseProcess, ShutdownSendsZeroThenStopsAndTfCanBeSwitchedOff) {
       << rig.base->output();
   ASSERT_TRUE(obs.spinUntil([&] { return obs.odom.seen; }, 2s));
   EXPECT_EQ(obs.odom_tf_count, 0U);  // publish_tf:=false
-  rig.base->signal(SIGTERM);
+  rig.base->signal(sig);
   // Keep publishing: after shutdown nothing more may be sent whatever arrives.
   auto done = [&] { return rig.base->wait(0ms).has_value(); };
   obs.driveUntil(twist(0.2, 0.0, 0.0), done, 10s);
@@ -580,6 +585,12 @@ TEST(MecanumBaseProcess, ShutdownSendsZeroThenStopsAndTfCanBeSwitchedOff) {
   EXPECT_TRUE(isZero(frames.back().frame));
   EXPECT_FALSE(isZero(frames[frames.size() - 2].frame));  // the zero is the shutdown's own
 }
+
+INSTANTIATE_TEST_SUITE_P(Signals, MecanumBaseShutdown,
+                         ::testing::Values(SIGTERM, SIGINT, SIGHUP, SIGQUIT),
+                         [](const ::testing::TestParamInfo<int>& test_info) {
+                           return std::string(sigabbrev_np(test_info.param));
+                         });
 
 // The test is the base: frames whose low 11 bits are 0x211 but that are extended or remote are
 // not the base's, so the receive filter drops (and counts) them instead of the codec ignoring

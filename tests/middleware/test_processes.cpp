@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstring>
 #include <thread>
 
 #include "amr/runtime/node.hpp"
@@ -88,6 +90,25 @@ TEST(Processes, SubscriberLearnsPublisherWasKilled) {
   const auto delay = std::chrono::duration<double>(lost_at - killed_at).count();
   EXPECT_LT(delay, 1.5) << "publisher loss noticed after " << delay << " s";
   EXPECT_EQ(alive, 0);
+}
+
+// Every node shuts down cleanly (exit 0, its shutdown path run) on each terminating signal a
+// user or the system sends, SIGHUP included (closing the SSH terminal that started it).
+TEST(Processes, EveryShutdownSignalEndsANodeCleanly) {
+  amr::test::useOwnDomain();
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) {
+    const std::string name = sigabbrev_np(sig);
+    ChildProcess node(peer(), {"--name", amr::test::unique("sig_" + name), "--param",
+                               "mode:=grid-pub", "--param", "topic:=" + amr::test::unique("sig")});
+    // Logged once the node runs, so its signal mask is in place.
+    ASSERT_TRUE(node.waitForOutput("grid published", 20s)) << node.output();
+    node.signal(sig);
+    const auto code = node.wait(10s);
+    ASSERT_TRUE(code) << "SIG" << name << " did not end the node: " << node.output();
+    EXPECT_EQ(*code, 0) << "SIG" << name << ": " << node.output();
+    EXPECT_NE(node.output().find("received SIG" + name + ", shutting down"), std::string::npos)
+        << node.output();
+  }
 }
 
 TEST(Processes, BadParameterFilesExitWithCode2) {

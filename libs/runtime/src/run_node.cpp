@@ -4,11 +4,27 @@
 #include <signal.h>
 
 #include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
 
 namespace amr {
+
+const char* signalName(int sig) {
+  switch (sig) {
+    case SIGINT:
+      return "SIGINT";
+    case SIGTERM:
+      return "SIGTERM";
+    case SIGHUP:
+      return "SIGHUP";
+    case SIGQUIT:
+      return "SIGQUIT";
+    default:
+      return "a signal";
+  }
+}
 
 int prepareNode(int argc, const char* const* argv, const NodeDescription& desc,
                 params::Registry& registry, RuntimeParams& runtime, NodeOptions& options) {
@@ -45,10 +61,15 @@ int prepareNode(int argc, const char* const* argv, const NodeDescription& desc,
 
 int runWithSignals(NodeOptions options, RuntimeParams runtime,
                    const std::function<void(Node&)>& build) {
+  // Every signal that would end the process ends it through the same clean shutdown, so the
+  // base sends its zero command whatever the signal: SIGHUP is what closing the SSH terminal
+  // that started a node sends.
   sigset_t signals;
   sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
+  for (const int sig : kShutdownSignals)
+    sigaddset(&signals, sig);
+  // A peer that closed a socket or pipe is an error return on write, not a reason to die.
+  std::signal(SIGPIPE, SIG_IGN);
   // Threads created from here on (Cyclone's included) inherit the mask, so only the waiter
   // below ever sees these signals and no handler runs inside DDS code.
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
@@ -68,8 +89,8 @@ int runWithSignals(NodeOptions options, RuntimeParams runtime,
     while (!done.load()) {
       siginfo_t info{};
       const int sig = sigtimedwait(&signals, &info, &poll_interval);
-      if (sig == SIGINT || sig == SIGTERM) {
-        node->log().info("received {}, shutting down", sig == SIGINT ? "SIGINT" : "SIGTERM");
+      if (sig > 0) {
+        node->log().info("received {}, shutting down", signalName(sig));
         node->requestShutdown();
         return;
       }

@@ -8,10 +8,12 @@
 //   };
 //   int main(int argc, char** argv) { return amr::runNode<MyNode>(argc, argv, "my_node", "..."); }
 //
-// Exit codes: 0 after SIGINT/SIGTERM or --help, 2 for bad options or parameters (one clear
-// message naming the file, key and expected type), 1 for other start-up failures.
+// Exit codes: 0 after a clean shutdown on SIGINT, SIGTERM, SIGHUP or SIGQUIT, or --help; 2 for
+// bad options, parameters or configuration (one clear message naming the file, key and
+// expected type); 1 for other start-up failures (docs/architecture.md lists them all).
 #pragma once
 
+#include <csignal>
 #include <exception>
 #include <functional>
 #include <stdexcept>
@@ -44,7 +46,11 @@ struct NodeDescription {
 int prepareNode(int argc, const char* const* argv, const NodeDescription& desc,
                 params::Registry& registry, RuntimeParams& runtime, NodeOptions& options);
 
-// Blocks SIGINT/SIGTERM in every thread (before DDS starts its threads) and runs `body` with a
+// The signals that shut a node down cleanly (zero command, entities deleted, exit 0).
+inline constexpr int kShutdownSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+const char* signalName(int sig);
+
+// Blocks kShutdownSignals in every thread (before DDS starts its threads) and runs `body` with a
 // node; a signal requests the node's shutdown. Returns the exit code.
 int runWithSignals(NodeOptions options, RuntimeParams runtime,
                    const std::function<void(Node&)>& build);
