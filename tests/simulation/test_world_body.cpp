@@ -4,6 +4,7 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "amr/geometry/angles.hpp"
 #include "world_fixture.hpp"
@@ -307,6 +308,11 @@ TEST(WorldParamsValidation, InvalidParametersThrow) {
   p = {};
   p.wall_height_m = 0.0;
   expectInvalid(p, "wall_height_m");
+  for (const double step_s : {0.0, -0.01, 0.5, std::numeric_limits<double>::quiet_NaN()}) {
+    p = {};
+    p.max_internal_step_s = step_s;
+    expectInvalid(p, "max_internal_step_s");
+  }
 
   maps::OccupancyGrid broken = labMap();
   broken.data.pop_back();
@@ -348,11 +354,91 @@ TEST(WorldScenario, RunsAScenarioLoadedFromAFile) {
   World world(WorldParams{}, scoutMini(), maps::loadMap(s.map_yaml), s);
   ASSERT_EQ(world.obstacles().size(), 2U);
   EXPECT_EQ(world.obstacles()[1].name, "walker");
-  for (int i = 0; i < 200; ++i)
+  for (int i = 0; i < 200; ++i) {
+    world.setCommand({0.5, 0.0, 0.0});
     world.step(0.01);
+  }
   EXPECT_TRUE(world.obstacles()[1].pose.isApprox(evaluateMotion(s.obstacles[1], 2.0).pose, 1e-12));
   EXPECT_NEAR(world.obstacles()[1].pose.y, -0.5 + 2.0 * 0.4, 1e-12);
-  EXPECT_TRUE(world.truth().pose.isApprox(s.start, 0.0));
+  // From the file's start (1, 0): a 0.5 s ramp (0.125 m) then 1.5 s at 0.5 m/s, past the crate.
+  EXPECT_NEAR(world.truth().pose.x, 1.0 + 0.125 + 0.75, 0.006);
+  EXPECT_NEAR(world.truth().pose.y, 0.0, 1e-12);
+  EXPECT_TRUE(eventsOf(world.takeEvents(), EventKind::kCollision).empty());
+}
+
+// Nothing pushes the robot: a walker crossing through the standing robot (noisy sensors on)
+// is a collision, and the robot stays exactly where it stands while the walker passes.
+TEST(WorldBody, AnObstaclePassingThroughTheStandingRobotDoesNotMoveIt) {
+  ScenarioSpec s = corridorScenario({6.0, 0.0, 0.3});
+  ObstacleSpec walker;
+  walker.name = "walker";
+  walker.shape.kind = ShapeKind::kCylinder;
+  walker.shape.radius_m = 0.2;
+  walker.shape.height_m = 1.7;
+  walker.pose = {6.0, -0.9, 0.0};
+  walker.motion.kind = MotionKind::kConstantVelocity;
+  walker.motion.velocity_mps = {0.0, 0.6};
+  s.obstacles = {walker};
+  World world(WorldParams{}, scoutMini(), labMap(), s);
+  ASSERT_FALSE(world.truth().in_collision);
+  bool overlapped = false;
+  for (int i = 0; i < 300; ++i) {  // 3 s: the walker crosses y = -0.9 .. 0.9
+    world.step(0.01);
+    overlapped = overlapped || world.truth().in_collision;
+    ASSERT_TRUE(world.truth().pose.isApprox(s.start, 0.0)) << "step " << i;
+    ASSERT_EQ(world.truth().twist_body, geometry::Twist2{});
+  }
+  EXPECT_TRUE(overlapped);
+  const auto collisions = eventsOf(world.takeEvents(), EventKind::kCollision);
+  ASSERT_EQ(collisions.size(), 1U);
+  EXPECT_EQ(collisions[0].detail, "walker");
+  EXPECT_FALSE(world.truth().in_collision);  // it has walked on
+}
+
+// The internal step is capped: one 1 s step integrates like 100 steps of 10 ms (sensors off,
+// so nothing else cuts the step), in free motion and into a wall.
+TEST(WorldBody, MotionDoesNotDependOnTheCallersStep) {
+  WorldParams params;
+  params.lidar.enabled = false;
+  params.camera.enabled = false;
+  params.imu.enabled = false;
+  params.odometry.enabled = false;
+  params.body.cmd_timeout_s = 5.0;  // one command drives the whole second
+  const auto run = [&](geometry::Pose2 start, geometry::Twist2 cmd, int steps) {
+    World world(params, scoutMini(), labMap(), corridorScenario(start));
+    world.setCommand(cmd);
+    for (int i = 0; i < steps; ++i)
+      world.step(1.0 / steps);
+    EXPECT_EQ(world.timeNs(), 1'000'000'000);
+    return std::make_pair(world.truth(), world.takeEvents());
+  };
+  const auto [free_one, free_one_events] = run({10.0, 0.0, 0.0}, {0.8, 0.3, 0.5}, 1);
+  const auto [free_many, free_many_events] = run({10.0, 0.0, 0.0}, {0.8, 0.3, 0.5}, 100);
+  EXPECT_TRUE(free_one.pose.isApprox(free_many.pose, 1e-9));
+  EXPECT_NEAR(free_one.pose.x, free_many.pose.x, 1e-9);
+  EXPECT_NEAR(free_one.pose.y, free_many.pose.y, 1e-9);
+  EXPECT_NEAR(free_one.pose.yaw, free_many.pose.yaw, 1e-9);
+  EXPECT_GT(free_one.pose.x, 10.3);  // it did move (ramp to 0.8 m/s in 0.8 s: 0.48 m ahead)
+  EXPECT_TRUE(free_one_events.empty());
+
+  // The east wall (x = 28) 0.3 m ahead of the front: contact after about 0.7 s.
+  const double half_length = 0.5 * scoutMini().footprint_length_m;
+  const geometry::Pose2 start{28.0 - 0.3 - half_length, 0.0, 0.0};
+  const auto [wall_one, wall_one_events] = run(start, {0.8, 0.0, 0.0}, 1);
+  const auto [wall_many, wall_many_events] = run(start, {0.8, 0.0, 0.0}, 100);
+  for (const auto* t : {&wall_one, &wall_many}) {
+    EXPECT_TRUE(t->in_collision);
+    EXPECT_EQ(t->twist_body, geometry::Twist2{});
+    EXPECT_LE(t->pose.x + half_length, 28.0);
+    EXPECT_GT(t->pose.x + half_length, 28.0 - 0.01);
+  }
+  EXPECT_NEAR(wall_one.pose.x, wall_many.pose.x, 1e-9);
+  for (const auto* events : {&wall_one_events, &wall_many_events}) {
+    const auto collisions = eventsOf(*events, EventKind::kCollision);
+    ASSERT_EQ(collisions.size(), 1U);
+    EXPECT_EQ(collisions[0].detail, "wall");
+  }
+  EXPECT_EQ(wall_one_events.front().stamp_ns, wall_many_events.front().stamp_ns);
 }
 
 TEST(WorldBody, TeleportClearsTheContact) {

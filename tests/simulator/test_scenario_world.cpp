@@ -66,7 +66,6 @@ TEST_P(ShippedScenarioInWorld, RobotStandingAtTheStartIsNeverHit) {
     }
   }
   EXPECT_FALSE(world.truth().in_collision);
-  EXPECT_TRUE(world.truth().pose.isApprox(s.start, 1e-9));
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenarioInWorld,

@@ -117,6 +117,7 @@ std::vector<std::string> WorldParams::validate() const {
   c.merge(odometry.validate(), "odometry");
   c.merge(body.validate(), "body");
   c.positive(wall_height_m, "wall_height_m", 100.0);
+  c.positive(max_internal_step_s, "max_internal_step_s", 0.1);
   return c.take();
 }
 

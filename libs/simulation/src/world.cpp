@@ -267,6 +267,7 @@ struct World::Impl {
   double half_length_m = 0.0;
   double half_width_m = 0.0;
   std::int64_t timeout_ns = 0;
+  std::int64_t max_step_ns = 10'000'000;
 
   // State.
   std::int64_t time_ns = 0;
@@ -746,7 +747,8 @@ struct World::Impl {
   }
 
   std::int64_t nextBoundary(std::int64_t target) const {
-    std::int64_t next = target;
+    // The next multiple of the internal step: the same cuts whatever the caller's dt.
+    std::int64_t next = std::min(target, (time_ns / max_step_ns + 1) * max_step_ns);
     if (has_command && !timed_out) {
       const std::int64_t deadline = last_command_ns + timeout_ns;
       if (deadline > time_ns) next = std::min(next, deadline);
@@ -810,6 +812,7 @@ World::World(const WorldParams& params, const RobotConfig& robot, maps::Occupanc
   w.limits.max_accel_y_mps2 = params.body.max_linear_accel_mps2;
   w.limits.max_accel_wz_radps2 = params.body.max_angular_accel_radps2;
   w.timeout_ns = secondsToNs(params.body.cmd_timeout_s);
+  w.max_step_ns = std::max<std::int64_t>(1, secondsToNs(params.max_internal_step_s));
   w.half_length_m = 0.5 * robot.footprint_length_m;
   w.half_width_m = 0.5 * robot.footprint_width_m;
   w.pose = scenario.start;

@@ -95,6 +95,9 @@ struct WorldParams {
   OdometryParams odometry;
   BodyParams body;
   double wall_height_m = 2.0;  // occupied cells are extruded to this height (cameras)
+  // Longest body/collision integration step, whatever dt the caller steps with; steps end on
+  // multiples of it (absolute sim time), so any split of the same span integrates the same.
+  double max_internal_step_s = 0.01;
 
   std::vector<std::string> validate() const;
 };
@@ -188,7 +191,8 @@ class World {
   void setCommand(const geometry::Twist2& cmd_body);
   /// Advances by dt_s (> 0; clamped to 1 s): body, obstacles, collisions, goals, then every
   /// sensor sample that falls due inside the step. Internally the step is cut at each sample
-  /// time and at the command-timeout deadline, so every sample sees the state at its stamp.
+  /// time, at the command-timeout deadline and at every multiple of max_internal_step_s, so
+  /// every sample sees the state at its stamp and the motion does not depend on dt_s.
   void step(double dt_s);
   std::int64_t timeNs() const;
 
