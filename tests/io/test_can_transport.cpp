@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <optional>
@@ -53,8 +55,41 @@ std::string socketPath(const char* tag) {
   return "/tmp/amr_io_test_" + std::string(tag) + "_" + std::to_string(::getpid()) + ".sock";
 }
 
-TEST(CanTransport, FrameIsSixteenBytes) {
-  static_assert(sizeof(can_frame) == 16);
+// A peer of the `unix:` transport (another process, a script) sees exactly struct can_frame:
+// one 16-byte packet per frame, can_id in host byte order at 0, dlc at 4, data at 8.
+TEST(CanTransport, UnixPacketsHaveTheCanFrameLayout) {
+  Pair p = makePair();
+  ASSERT_EQ(p.a.write(makeFrame(0x18FF50E5 | CAN_EFF_FLAG, {0xDE, 0xAD, 0xBE})), IoStatus::Ok);
+  std::array<unsigned char, 64> raw{};
+  ASSERT_EQ(::recv(p.raw.get(), raw.data(), raw.size(), 0), 16);
+  const std::uint32_t id = 0x18FF50E5U | 0x80000000U;  // CAN_EFF_FLAG is bit 31
+  std::array<unsigned char, 4> id_bytes{};
+  std::memcpy(id_bytes.data(), &id, sizeof(id));
+  EXPECT_TRUE(std::equal(id_bytes.begin(), id_bytes.end(), raw.begin()));
+  EXPECT_EQ(raw[4], 3);  // len
+  EXPECT_EQ(raw[5], 0);  // __pad
+  EXPECT_EQ(raw[6], 0);  // __res0
+  EXPECT_EQ(raw[7], 0);  // len8_dlc
+  EXPECT_EQ(raw[8], 0xDE);
+  EXPECT_EQ(raw[9], 0xAD);
+  EXPECT_EQ(raw[10], 0xBE);
+  for (std::size_t i = 11; i < 16; ++i)
+    EXPECT_EQ(raw[i], 0) << i;
+
+  // And a packet written byte by byte by the peer reads as that frame.
+  std::array<unsigned char, 16> in{};
+  const std::uint32_t in_id = 0x111;
+  std::memcpy(in.data(), &in_id, sizeof(in_id));
+  in[4] = 8;
+  const std::array<unsigned char, 8> data{0x00, 0x96, 0x01, 0x2C, 0x00, 0xC8, 0x00, 0x00};
+  std::copy(data.begin(), data.end(), in.begin() + 8);
+  ASSERT_EQ(::send(p.raw.get(), in.data(), in.size(), 0), 16);
+  const auto r = p.a.read(1000);
+  ASSERT_EQ(r.status, IoStatus::Ok);
+  ASSERT_TRUE(r.frame.has_value());
+  EXPECT_EQ(r.frame->can_id, 0x111U);
+  EXPECT_EQ(r.frame->len, 8);
+  EXPECT_TRUE(std::equal(data.begin(), data.end(), std::begin(r.frame->data)));
 }
 
 TEST(CanTransport, SocketpairFramesArriveBitExact) {
