@@ -34,8 +34,9 @@ struct ListenerParams {
 
 class TransformListener {
  public:
-  // Subscribes to topics::kTf and topics::kTfStatic of `node`. The buffer must outlive the
-  // listener; the listener must outlive spinning the node.
+  // Subscribes to topics::kTf and topics::kTfStatic of `node` and registers for its time jumps.
+  // The node and the buffer must outlive the listener; the listener must outlive spinning the
+  // node.
   TransformListener(Node& node, tf::TransformBuffer& buffer, ListenerParams params = {});
   ~TransformListener();
   TransformListener(const TransformListener&) = delete;
