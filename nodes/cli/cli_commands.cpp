@@ -31,11 +31,15 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 std::atomic<bool> g_stop{false};
+std::atomic<int> g_stop_signal{0};
 
 // The CLI's own signal handling: Ctrl-C stops echo/hz/pub loops cleanly.
 void installStopHandler() {
   struct sigaction sa {};
-  sa.sa_handler = [](int) { g_stop.store(true); };
+  sa.sa_handler = [](int sig) {
+    g_stop_signal.store(sig);
+    g_stop.store(true);
+  };
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
@@ -59,6 +63,16 @@ void spinFor(Node& node, std::chrono::duration<double> d) {
   }
 }
 
+// Exit code of a command stopped by a signal: 128 + N (130 for Ctrl-C), as a shell reports it.
+int stoppedExitCode() {
+  return 128 + g_stop_signal.load();
+}
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The name was validated at parse time (cli_validate.hpp); relative names are from the root.
 std::string resolveCliTopic(const std::string& topic) {
   return topic.front() == '/' ? topic : "/" + topic;
 }
@@ -103,9 +117,14 @@ struct Subscribed {
 Subscribed subscribeDiscovered(Node& node, const std::string& ros_topic, double wait_s,
                                dds::SubscriptionBase::RawCallback cb) {
   Subscribed out;
+  const auto start = Clock::now();
   const auto writers = findPublications(node, ros_topic, wait_s);
   if (writers.empty()) {
-    std::cerr << "amr: no publisher of " << ros_topic << " found (waited " << wait_s << " s)\n";
+    // Stopped by Ctrl-C: no claim about what was not found.
+    if (!g_stop.load()) {
+      std::fprintf(stderr, "amr: no publisher of %s found (waited %.1f s)\n", ros_topic.c_str(),
+                   secondsSince(start));
+    }
     return out;
   }
   out.type = msg::findType(writers.front().type_name);
@@ -181,25 +200,30 @@ int runTopicEcho(const CommonOptions& common, const EchoOptions& options) {
   popts.print_arrays = !options.no_arrays;
   popts.max_array_items = options.max_items;
   const msg::TypeInfo* type = nullptr;
-  const double wait_s = options.timeout_s > 0 ? options.timeout_s : 3600.0 * 24;
-  auto sub = subscribeDiscovered(*node, topic, std::max(common.discovery_wait_s, wait_s),
-                                 [&](const void* sample, const dds::SampleInfo&) {
-                                   if (limit != 0 && printed >= limit) return;
-                                   msg::printSample(*type, sample, std::cout, popts);
-                                   std::cout << "---" << std::endl;
-                                   ++printed;
-                                 });
-  type = sub.type;
-  if (!sub.sub) return 1;
+  // --timeout bounds the whole command, discovery included; without it, wait until Ctrl-C.
   const auto start = Clock::now();
+  const double wait_s = options.timeout_s > 0 ? options.timeout_s : 1e9;
+  (void)common;
+  auto sub =
+      subscribeDiscovered(*node, topic, wait_s, [&](const void* sample, const dds::SampleInfo&) {
+        if (limit != 0 && printed >= limit) return;
+        msg::printSample(*type, sample, std::cout, popts);
+        std::cout << "---" << std::endl;
+        ++printed;
+      });
+  type = sub.type;
+  if (g_stop.load()) return stoppedExitCode();
+  if (!sub.sub) return 1;
   while (!g_stop.load() && (limit == 0 || printed < limit)) {
-    node->spinOnce(100ms);
-    if (options.timeout_s > 0 &&
-        Clock::now() - start > std::chrono::duration<double>(options.timeout_s)) {
-      std::cerr << "amr: timeout waiting for messages on " << topic << "\n";
+    node->spinOnce(50ms);
+    if (options.timeout_s > 0 && secondsSince(start) >= options.timeout_s &&
+        (limit == 0 || printed < limit)) {
+      std::fprintf(stderr, "amr: no message on %s within %.1f s\n", topic.c_str(),
+                   secondsSince(start));
       return 1;
     }
   }
+  if (g_stop.load() && (limit == 0 || printed < limit)) return stoppedExitCode();
   return 0;
 }
 
@@ -216,6 +240,7 @@ int runTopicHz(const CommonOptions& common, const HzOptions& options) {
           stamps.erase(stamps.begin());
         }
       });
+  if (g_stop.load()) return stoppedExitCode();
   if (!sub.sub) return 1;
   const auto start = Clock::now();
   auto next_report = start + 1s;
@@ -252,6 +277,7 @@ int runTopicHz(const CommonOptions& common, const HzOptions& options) {
       break;
     }
   }
+  if (g_stop.load()) return stoppedExitCode();
   return any ? 0 : 1;
 }
 
@@ -304,7 +330,7 @@ int runTopicPub(const CommonOptions& common, const PubOptions& options) {
       std::this_thread::sleep_for(10ms);
   }
   (void)pub.waitForAcks(1s);
-  return 0;
+  return g_stop.load() ? stoppedExitCode() : 0;
 }
 
 int runNodeList(const CommonOptions& common) {

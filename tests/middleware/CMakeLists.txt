@@ -12,3 +12,8 @@ amr_add_test(test_runtime
   TIMEOUT 120)
 target_include_directories(test_runtime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_runtime amr_test_peer amr)
+
+# The CLI used carelessly (issue 10): exit codes and messages.
+amr_add_test(test_cli_hardening SOURCES test_cli_hardening.cpp TIMEOUT 120)
+target_include_directories(test_cli_hardening PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_cli_hardening amr)
