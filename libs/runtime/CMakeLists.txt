@@ -6,6 +6,7 @@ configure_file(src/default_dds_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default
 amr_add_library(amr_runtime
   SOURCES
     src/config_path.cpp
+    src/diagnostics.cpp
     src/logging.cpp
     src/names.cpp
     src/node.cpp

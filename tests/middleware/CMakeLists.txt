@@ -17,3 +17,9 @@ add_dependencies(test_runtime amr_test_peer amr)
 amr_add_test(test_cli_hardening SOURCES test_cli_hardening.cpp TIMEOUT 120)
 target_include_directories(test_cli_hardening PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_cli_hardening amr)
+
+# Stamp conversion and the diagnostics helper (amr/runtime/time.hpp, diagnostics.hpp).
+amr_add_test(test_runtime_helpers
+  SOURCES test_time.cpp test_diagnostics.cpp
+  DEPS amr::amr_runtime)
+target_include_directories(test_runtime_helpers PRIVATE ${AMR_SOURCE_DIR}/tests/common)

@@ -1,28 +1,45 @@
-// Message time stamps <-> nanoseconds. Stamps are wall-clock (CLOCK_REALTIME) or simulated time.
+// Message stamps (builtin_interfaces/Time) <-> nanoseconds since the clock epoch: the one
+// conversion between the two (libs/tf keeps plain int64 ns and knows no message type). Stamps
+// are wall-clock (CLOCK_REALTIME) or simulated time.
 #pragma once
 
-#include <chrono>
 #include <cstdint>
+#include <limits>
 
 #include "amr/msg/types.hpp"
 
 namespace amr {
 
-inline msg::Time toTimeMsg(int64_t ns) {
-  msg::Time t{};
-  int64_t sec = ns / 1'000'000'000;
-  int64_t rem = ns % 1'000'000'000;
+inline constexpr int64_t kNsPerSecond = 1'000'000'000;
+
+// Floors, so nanosec stays in [0, 1e9) before the epoch too (-1 ns is {-1, 999999999}). A time
+// beyond what the int32 `sec` holds saturates at its limits instead of wrapping around.
+constexpr msg::Time toTimeMsg(int64_t ns) {
+  constexpr int64_t kMinSec = std::numeric_limits<int32_t>::min();
+  constexpr int64_t kMaxSec = std::numeric_limits<int32_t>::max();
+  int64_t sec = ns / kNsPerSecond;
+  int64_t rem = ns % kNsPerSecond;
   if (rem < 0) {
-    rem += 1'000'000'000;
+    rem += kNsPerSecond;
     --sec;
   }
-  t.sec = static_cast<int32_t>(sec);
-  t.nanosec = static_cast<uint32_t>(rem);
+  msg::Time t{};
+  if (sec < kMinSec) {
+    t.sec = static_cast<int32_t>(kMinSec);
+    t.nanosec = 0;
+  } else if (sec > kMaxSec) {
+    t.sec = static_cast<int32_t>(kMaxSec);
+    t.nanosec = static_cast<uint32_t>(kNsPerSecond - 1);
+  } else {
+    t.sec = static_cast<int32_t>(sec);
+    t.nanosec = static_cast<uint32_t>(rem);
+  }
   return t;
 }
 
-inline int64_t toNanoseconds(const msg::Time& t) {
-  return static_cast<int64_t>(t.sec) * 1'000'000'000 + static_cast<int64_t>(t.nanosec);
+// Exact for every message; a nanosec of 1e9 or more (not normalised) carries into the seconds.
+constexpr int64_t toNanoseconds(const msg::Time& t) {
+  return static_cast<int64_t>(t.sec) * kNsPerSecond + static_cast<int64_t>(t.nanosec);
 }
 
 inline double toSeconds(const msg::Time& t) {
