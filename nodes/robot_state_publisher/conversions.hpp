@@ -1,5 +1,5 @@
-// robot_state_publisher: message <-> library types. Transforms and stamps are converted by
-// amr_tf_ros; this reads joint states.
+// robot_state_publisher: message <-> library types. Transforms are converted by amr_tf_ros,
+// stamps by amr/runtime/time.hpp; this reads joint states.
 #pragma once
 
 #include <cmath>
@@ -11,6 +11,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/msg/types.hpp"
 #include "amr/robot_model/robot_model.hpp"
+#include "amr/runtime/time.hpp"
 #include "amr/tf/transform_buffer.hpp"
 #include "amr/tf_ros/conversions.hpp"
 
@@ -31,7 +32,7 @@ struct JointStateInput {
 // Reads the names and positions of a JointState; velocity and effort are ignored.
 inline JointStateInput fromMsg(const msg::JointState& state) {
   JointStateInput out;
-  out.stamp = tf_ros::fromMsg(state.header.stamp);
+  out.stamp = tf::TimePoint{toNanoseconds(state.header.stamp)};
   const auto names = dds::view(state.name);
   const auto positions = dds::view(state.position);
   if (names.size() != positions.size()) {

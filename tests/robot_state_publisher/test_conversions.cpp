@@ -23,17 +23,42 @@ Transform3 sample() {
   return t;
 }
 
-TEST(TfRosConversions, StampRoundTrip) {
-  for (const int64_t ns :
-       {int64_t{0}, int64_t{1}, int64_t{999'999'999}, int64_t{1'000'000'000},
-        int64_t{1'700'000'000'123'456'789}, int64_t{-1}, int64_t{-1'500'000'000}}) {
-    const amr::msg::Time m = tf_ros::toMsg(TimePoint{ns});
-    EXPECT_LT(m.nanosec, 1'000'000'000u);
-    EXPECT_EQ(tf_ros::fromMsg(m).count(), ns);
+// Stamps: amr/runtime/time.hpp, tested in tests/middleware/test_time.cpp.
+
+TEST(TfRosConversions, CmdVelKeepsThePlanarTwist) {
+  amr::msg::Twist t{};
+  t.linear.x = 0.15;
+  t.linear.y = -0.2;
+  t.angular.z = 0.3;
+  t.linear.z = 5.0;                                        // ignored: planar robot
+  t.angular.x = std::numeric_limits<double>::quiet_NaN();  // ignored too, even when not finite
+  const tf_ros::PlanarCommand c = tf_ros::fromMsg(t);
+  ASSERT_TRUE(c.twist.has_value()) << c.rejection;
+  EXPECT_EQ(c.twist->vx, 0.15);
+  EXPECT_EQ(c.twist->vy, -0.2);
+  EXPECT_EQ(c.twist->wz, 0.3);
+  EXPECT_EQ(c.rejection, "");
+}
+
+TEST(TfRosConversions, CmdVelWithNaNOrInfIsRejectedWithTheComponentNamed) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  struct Case {
+    double vx, vy, wz;
+    const char* rejection;
+  };
+  for (const Case& k :
+       {Case{kNaN, 0.0, 0.0, "linear.x is NaN"}, Case{0.1, kInf, 0.0, "linear.y is +inf"},
+        Case{0.1, 0.0, -kInf, "angular.z is -inf"},
+        Case{kInf, kNaN, 0.0, "linear.x is +inf"}}) {  // the first one is named
+    amr::msg::Twist t{};
+    t.linear.x = k.vx;
+    t.linear.y = k.vy;
+    t.angular.z = k.wz;
+    const tf_ros::PlanarCommand c = tf_ros::fromMsg(t);
+    EXPECT_FALSE(c.twist.has_value()) << k.rejection;
+    EXPECT_EQ(c.rejection, k.rejection);
   }
-  const amr::msg::Time m = tf_ros::toMsg(TimePoint{-1});
-  EXPECT_EQ(m.sec, -1);
-  EXPECT_EQ(m.nanosec, 999'999'999u);
 }
 
 TEST(TfRosConversions, TransformRoundTripIsExact) {

@@ -153,8 +153,8 @@ TEST(TransformBuffer, InterpolatesBetweenSamples) {
 
 TEST(TransformBuffer, InterpolatesAcrossNanosecondStamps) {
   TransformBuffer buffer;
-  const TimePoint t0 = timeFromStamp(1700000000, 0);
-  const TimePoint t1 = timeFromStamp(1700000000, 100);  // 100 ns apart, huge epoch offset
+  const TimePoint t0{1'700'000'000'000'000'000};
+  const TimePoint t1 = t0 + TimePoint{100};  // 100 ns apart, huge epoch offset
   buffer.setTransform({"a", "b", t0, {Eigen::Vector3d(0.0, 0.0, 0.0), quaternionFromYaw(0.0)}},
                       false);
   buffer.setTransform({"a", "b", t1, {Eigen::Vector3d(1.0, 0.0, 0.0), quaternionFromYaw(0.0)}},
@@ -413,16 +413,9 @@ TEST(Result, AccessingTheWrongSideThrows) {
   EXPECT_EQ(toString(SetStatus::Reparented), "Reparented");
 }
 
-TEST(Time, StampConversions) {
-  EXPECT_EQ(timeFromStamp(12, 500'000'000u), timeFromSeconds(12.5));
-  EXPECT_EQ(timeFromStamp(Stamp{1, 1}).count(), 1'000'000'001LL);
-  const Stamp stamp = toStamp(TimePoint{-1});  // one nanosecond before the epoch
-  EXPECT_EQ(stamp.sec, -1);
-  EXPECT_EQ(stamp.nanosec, 999'999'999u);
-  EXPECT_EQ(timeFromStamp(stamp), TimePoint{-1});
-  const Stamp big = toStamp(timeFromStamp(1'700'000'000, 123'456'789u));
-  EXPECT_EQ(big.sec, 1'700'000'000);
-  EXPECT_EQ(big.nanosec, 123'456'789u);
+// Message stamps are converted in amr/runtime/time.hpp (tests/middleware/test_time.cpp).
+TEST(Time, SecondsConversions) {
+  EXPECT_EQ(timeFromSeconds(12.5), TimePoint{12'500'000'000});
   EXPECT_DOUBLE_EQ(toSeconds(timeFromSeconds(0.25)), 0.25);
   EXPECT_EQ(durationFromSeconds(NAN), Duration{0});
   EXPECT_EQ(durationFromSeconds(1e-9 * 0.6), Duration{1});  // rounded, not truncated

@@ -5,18 +5,6 @@
 
 namespace amr::tf {
 
-Stamp toStamp(TimePoint time) {
-  constexpr std::int64_t kNsPerS = 1'000'000'000LL;
-  const std::int64_t ns = time.count();
-  std::int64_t sec = ns / kNsPerS;
-  std::int64_t rem = ns % kNsPerS;
-  if (rem < 0) {
-    rem += kNsPerS;
-    sec -= 1;
-  }
-  return {sec, static_cast<std::uint32_t>(rem)};
-}
-
 Duration durationFromSeconds(double seconds) {
   if (!std::isfinite(seconds)) return Duration{0};
   const double ns = std::round(seconds * 1e9);

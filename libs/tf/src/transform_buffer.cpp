@@ -13,11 +13,18 @@ namespace {
 // Quaternions further than this from unit norm are garbage rather than rounding drift.
 constexpr double kMaxQuaternionNormError = 1e-3;
 
+// Seconds with nine decimals, floored so that -1 ns reads "-1.999999999 s" as a stamp would.
 std::string formatTime(TimePoint time) {
-  const Stamp stamp = toStamp(time);
+  constexpr std::int64_t kNsPerS = 1'000'000'000;
+  std::int64_t sec = time.count() / kNsPerS;
+  std::int64_t ns = time.count() % kNsPerS;
+  if (ns < 0) {
+    ns += kNsPerS;
+    --sec;
+  }
   char buffer[48];
-  std::snprintf(buffer, sizeof(buffer), "%lld.%09u s", static_cast<long long>(stamp.sec),
-                static_cast<unsigned>(stamp.nanosec));
+  std::snprintf(buffer, sizeof(buffer), "%lld.%09lld s", static_cast<long long>(sec),
+                static_cast<long long>(ns));
   return buffer;
 }
 

@@ -1,22 +1,24 @@
 #include "amr/tf_ros/conversions.hpp"
 
 #include <array>
+#include <cmath>
+#include <utility>
 
 #include "amr/dds/sequence.hpp"
 #include "amr/geometry/angles.hpp"
+#include "amr/runtime/time.hpp"
 
 namespace amr::tf_ros {
 
-tf::TimePoint fromMsg(const msg::Time& stamp) {
-  return tf::timeFromStamp(stamp.sec, stamp.nanosec);
-}
-
-msg::Time toMsg(tf::TimePoint time) {
-  const tf::Stamp s = tf::toStamp(time);
-  msg::Time out{};
-  out.sec = static_cast<int32_t>(s.sec);
-  out.nanosec = s.nanosec;
-  return out;
+PlanarCommand fromMsg(const msg::Twist& twist) {
+  const std::pair<const char*, double> planar[] = {
+      {"linear.x", twist.linear.x}, {"linear.y", twist.linear.y}, {"angular.z", twist.angular.z}};
+  for (const auto& [name, value] : planar) {
+    if (std::isfinite(value)) continue;
+    const char* what = std::isnan(value) ? " is NaN" : value > 0.0 ? " is +inf" : " is -inf";
+    return {std::nullopt, std::string(name) + what};
+  }
+  return {geometry::Twist2{twist.linear.x, twist.linear.y, twist.angular.z}, {}};
 }
 
 geometry::Transform3 fromMsg(const msg::Transform& transform) {
@@ -43,13 +45,13 @@ tf::StampedTransform fromMsg(const msg::TransformStamped& transform) {
   tf::StampedTransform out;
   out.parent_frame = std::string(dds::view(transform.header.frame_id));
   out.child_frame = std::string(dds::view(transform.child_frame_id));
-  out.stamp = fromMsg(transform.header.stamp);
+  out.stamp = tf::TimePoint{toNanoseconds(transform.header.stamp)};
   out.transform = fromMsg(transform.transform);
   return out;
 }
 
 void toMsg(const tf::StampedTransform& in, msg::TransformStamped& out) {
-  out.header.stamp = toMsg(in.stamp);
+  out.header.stamp = toTimeMsg(in.stamp.count());
   dds::borrow(out.header.frame_id, in.parent_frame);
   dds::borrow(out.child_frame_id, in.child_frame);
   out.transform = toMsg(in.transform);

@@ -1,12 +1,15 @@
-// Transform and stamp conversions between the library types (geometry, tf) and the ROS
-// messages, in one place.
+// Transform, twist and odometry conversions between the library types (geometry, tf) and the
+// ROS messages, in one place. Stamps: amr/runtime/time.hpp.
 #pragma once
 
 #include <cstddef>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "amr/geometry/se2.hpp"
 #include "amr/geometry/se3.hpp"
 #include "amr/msg/types.hpp"
 #include "amr/tf/time.hpp"
@@ -14,14 +17,19 @@
 
 namespace amr::tf_ros {
 
-// builtin_interfaces/Time <-> nanoseconds since the clock epoch.
-tf::TimePoint fromMsg(const msg::Time& stamp);
-msg::Time toMsg(tf::TimePoint time);
-
 // geometry_msgs/Transform <-> Transform3. The rotation is copied as is (not normalised), so
 // a bad message stays detectable: the buffer rejects non-finite or non-unit rotations.
 geometry::Transform3 fromMsg(const msg::Transform& transform);
 msg::Transform toMsg(const geometry::Transform3& transform);
+
+// A /cmd_vel twist as a planar body command (vx, vy, wz), as the base and the simulator read it:
+// z, roll and pitch rates are ignored. NaN or inf in vx, vy or wz rejects the command: `twist`
+// is empty and `rejection` names the first bad component ("linear.x is NaN").
+struct PlanarCommand {
+  std::optional<geometry::Twist2> twist;
+  std::string rejection;
+};
+PlanarCommand fromMsg(const msg::Twist& twist);
 
 // Planar robots (odometry from the base or the simulator): a heading as a quaternion about +z.
 msg::Quaternion yawToQuaternionMsg(double yaw_rad);
