@@ -9,5 +9,5 @@ amr_add_library(amr_protocols
     src/laser_scan.cpp
     src/rplidar_emulator.cpp
   # The Scout emulator moves its body with the project's Mecanum kinematics.
-  PUBLIC_DEPS amr::amr_kinematics
+  PUBLIC_DEPS amr::amr_geometry amr::amr_kinematics
 )

@@ -1,5 +1,5 @@
-// amr_rplidar's only message conversions: LaserScanData -> sensor_msgs/LaserScan and session
-// Status -> diagnostic_msgs/DiagnosticStatus. Messages borrow the storage they are built from.
+// amr_rplidar's only message conversions: LaserScanData -> sensor_msgs/LaserScan (the message
+// borrows the scan's storage) and session Status -> its /diagnostics status.
 #pragma once
 
 #include <string>
@@ -9,6 +9,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/msg/types.hpp"
 #include "amr/rplidar_driver/session.hpp"
+#include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/time.hpp"
 
 namespace amr::rplidar_node {
@@ -31,86 +32,58 @@ inline msg::LaserScan toLaserScanMsg(protocols::rplidar::LaserScanData& scan,
   return m;
 }
 
-// Key/value text of a status; kept alive by the caller while the message is published.
-struct DiagnosticText {
-  std::string name;
-  std::string message;
-  std::string hardware_id;
-  std::vector<std::pair<std::string, std::string>> values;
-};
-
-inline DiagnosticText diagnosticText(const rplidar_driver::Status& st, const std::string& device,
-                                     const std::string& topic) {
-  using protocols::rplidar::HealthStatus;
-  DiagnosticText d;
-  d.name = "rplidar " + topic;
-  d.message = st.message;
-  d.hardware_id = st.info ? st.info->modelName() + " " + st.info->serialHex() : device;
-  const auto add = [&](std::string k, std::string v) {
-    d.values.emplace_back(std::move(k), std::move(v));
-  };
-  const auto& c = st.counters;
-  add("device", device);
-  add("state", std::string(rplidar_driver::toString(st.state)));
-  if (st.info) {
-    add("model", st.info->modelName());
-    add("firmware",
-        std::to_string(st.info->firmware_major) + "." + std::to_string(st.info->firmware_minor));
-    add("hardware", std::to_string(st.info->hardware_version));
-    add("serial", st.info->serialHex());
-  }
-  if (st.health) {
-    add("health", st.health->status == HealthStatus::Good      ? "good"
-                  : st.health->status == HealthStatus::Warning ? "warning"
-                                                               : "error");
-    add("health_error_code", std::to_string(st.health->error_code));
-  }
-  add("sample_duration_us",
-      st.sample_rate ? std::to_string(st.sample_rate->std_sample_duration_us) : "476 (assumed)");
-  add("scan_rate_hz", std::to_string(st.scan_rate_hz));
-  add("samples_per_scan", std::to_string(st.samples_per_scan));
-  add("scans", std::to_string(c.scans));
-  add("revolutions_dropped", std::to_string(c.revolutions_dropped));
-  add("dropped_bytes", std::to_string(c.dropped_bytes));
-  add("bad_nodes", std::to_string(c.bad_nodes));
-  add("response_bytes_skipped", std::to_string(c.response_bytes_skipped));
-  add("request_timeouts", std::to_string(c.request_timeouts));
-  add("resets", std::to_string(c.resets));
-  add("link_faults", std::to_string(c.link_faults));
-  add("sessions", std::to_string(c.sessions));
-  return d;
-}
-
-inline uint8_t toDiagnosticLevel(rplidar_driver::Level level) {
+// The session's status as this node's /diagnostics status (DiagnosticsUpdater task).
+inline DiagnosticLevel toDiagnosticLevel(rplidar_driver::Level level) {
   switch (level) {
     case rplidar_driver::Level::Ok:
-      return msg::DiagnosticStatusConstants::OK;
+      return DiagnosticLevel::Ok;
     case rplidar_driver::Level::Warn:
-      return msg::DiagnosticStatusConstants::WARN;
+      return DiagnosticLevel::Warn;
     case rplidar_driver::Level::Error:
-      return msg::DiagnosticStatusConstants::ERROR;
+      return DiagnosticLevel::Error;
     case rplidar_driver::Level::Stale:
-      return msg::DiagnosticStatusConstants::STALE;
+      return DiagnosticLevel::Stale;
   }
-  return msg::DiagnosticStatusConstants::ERROR;
+  return DiagnosticLevel::Error;
 }
 
-// `kv` must outlive the returned message (it borrows both `d` and `kv`).
-inline msg::DiagnosticStatus toDiagnosticStatus(const DiagnosticText& d,
-                                                rplidar_driver::Level level,
-                                                std::vector<msg::KeyValue>& kv) {
-  kv.assign(d.values.size(), msg::KeyValue{});
-  for (std::size_t i = 0; i < d.values.size(); ++i) {
-    dds::borrow(kv[i].key, d.values[i].first);
-    dds::borrow(kv[i].value, d.values[i].second);
+inline void toDiagnosticStatus(const rplidar_driver::Status& st, const std::string& device,
+                               DiagnosticStatusBuilder& d) {
+  using protocols::rplidar::HealthStatus;
+  d.summary(toDiagnosticLevel(st.level), st.message);
+  d.hardwareId(st.info ? st.info->modelName() + " " + st.info->serialHex() : device);
+  const auto& c = st.counters;
+  d.add("device", device);
+  d.add("state", rplidar_driver::toString(st.state));
+  if (st.info) {
+    d.add("model", st.info->modelName());
+    d.add("firmware",
+          std::to_string(st.info->firmware_major) + "." + std::to_string(st.info->firmware_minor));
+    d.add("hardware", st.info->hardware_version);
+    d.add("serial", st.info->serialHex());
   }
-  msg::DiagnosticStatus st{};
-  st.level = toDiagnosticLevel(level);
-  dds::borrow(st.name, d.name);
-  dds::borrow(st.message, d.message);
-  dds::borrow(st.hardware_id, d.hardware_id);
-  dds::borrow(st.values, kv);
-  return st;
+  if (st.health) {
+    d.add("health", st.health->status == HealthStatus::Good      ? "good"
+                    : st.health->status == HealthStatus::Warning ? "warning"
+                                                                 : "error");
+    d.add("health_error_code", st.health->error_code);
+  }
+  if (st.sample_rate) {
+    d.add("sample_duration_us", st.sample_rate->std_sample_duration_us);
+  } else {
+    d.add("sample_duration_us", "476 (assumed)");
+  }
+  d.add("scan_rate_hz", st.scan_rate_hz);
+  d.add("samples_per_scan", st.samples_per_scan);
+  d.add("scans", c.scans);
+  d.add("revolutions_dropped", c.revolutions_dropped);
+  d.add("dropped_bytes", c.dropped_bytes);
+  d.add("bad_nodes", c.bad_nodes);
+  d.add("response_bytes_skipped", c.response_bytes_skipped);
+  d.add("request_timeouts", c.request_timeouts);
+  d.add("resets", c.resets);
+  d.add("link_faults", c.link_faults);
+  d.add("sessions", c.sessions);
 }
 
 }  // namespace amr::rplidar_node

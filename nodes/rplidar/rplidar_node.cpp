@@ -231,7 +231,7 @@ void RplidarNode::publishScans(Time now) {
   const int64_t wall_ns = node_.nowNs();
   for (auto& scan : session_.takeScans()) {
     // Session times are steady; stamps are on the node's clock.
-    const int64_t stamp_ns = wall_ns - (now - scan.stamp).count();
+    const int64_t stamp_ns = wall_ns - (now.count() - scan.stamp_ns);
     scan_pub_->publish(toLaserScanMsg(scan, p_.frame_id, stamp_ns));
     if (session_.status().counters.scans == 1 || backoff_.attempts() > 0) {
       backoff_.reset();  // a working device: the next failure retries quickly again

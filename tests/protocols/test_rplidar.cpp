@@ -142,15 +142,15 @@ TEST(RplidarLaserScan, BinsAndAngleConvention) {
   ScanConversionParams p;
   p.bins = 4;
   const LaserScanData s = toLaserScan(rev, p);
-  ASSERT_EQ(s.ranges.size(), 4U);
+  ASSERT_EQ(s.ranges_m.size(), 4U);
   // Sweep order from device 0: bins at ROS 0, -pi/2, -pi, -3pi/2 (device 0, 90, 180, 270).
   EXPECT_DOUBLE_EQ(s.angle_min_rad, 0.0);
   EXPECT_DOUBLE_EQ(s.angle_increment_rad, -std::numbers::pi / 2);
   EXPECT_DOUBLE_EQ(s.angle_max_rad, -1.5 * std::numbers::pi);
-  EXPECT_FLOAT_EQ(s.ranges[0], 1.0F);
-  EXPECT_FLOAT_EQ(s.ranges[1], 2.0F);
-  EXPECT_FLOAT_EQ(s.ranges[2], 3.0F);
-  EXPECT_EQ(s.ranges[3], std::numeric_limits<float>::infinity());  // no return
+  EXPECT_FLOAT_EQ(s.ranges_m[0], 1.0F);
+  EXPECT_FLOAT_EQ(s.ranges_m[1], 2.0F);
+  EXPECT_FLOAT_EQ(s.ranges_m[2], 3.0F);
+  EXPECT_EQ(s.ranges_m[3], std::numeric_limits<float>::infinity());  // no return
   EXPECT_FLOAT_EQ(s.intensities[1], 20.0F);
   EXPECT_DOUBLE_EQ(s.scan_time_s, 0.2);
   EXPECT_DOUBLE_EQ(s.time_increment_s, 0.05);  // bin k swept at stamp + k * 50 ms
@@ -159,18 +159,18 @@ TEST(RplidarLaserScan, BinsAndAngleConvention) {
   const LaserScanData f = toLaserScan(rev, p);
   EXPECT_DOUBLE_EQ(f.angle_min_rad, 0.0);
   EXPECT_DOUBLE_EQ(f.angle_increment_rad, std::numbers::pi / 2);
-  EXPECT_FLOAT_EQ(f.ranges[0], 1.0F);
-  EXPECT_FLOAT_EQ(f.ranges[1], 2.0F);  // device 90 = ROS +pi/2 when flipped
-  EXPECT_FLOAT_EQ(f.ranges[2], 3.0F);
-  EXPECT_TRUE(std::isinf(f.ranges[3]));
+  EXPECT_FLOAT_EQ(f.ranges_m[0], 1.0F);
+  EXPECT_FLOAT_EQ(f.ranges_m[1], 2.0F);  // device 90 = ROS +pi/2 when flipped
+  EXPECT_FLOAT_EQ(f.ranges_m[2], 3.0F);
+  EXPECT_TRUE(std::isinf(f.ranges_m[3]));
 
   // yaw offset moves bin 0 with device 0; bin order and contents stay the sweep's.
   p.flip = false;
   p.yaw_offset_rad = std::numbers::pi;
   const LaserScanData y = toLaserScan(rev, p);
   EXPECT_NEAR(y.angle_min_rad, -std::numbers::pi, 1e-12);
-  EXPECT_FLOAT_EQ(y.ranges[0], 1.0F);
-  EXPECT_FLOAT_EQ(y.ranges[2], 3.0F);
+  EXPECT_FLOAT_EQ(y.ranges_m[0], 1.0F);
+  EXPECT_FLOAT_EQ(y.ranges_m[2], 3.0F);
 
   EXPECT_NEAR(deviceToRosAngle(90.0, false, 0.0), -std::numbers::pi / 2, 1e-12);
   EXPECT_NEAR(deviceToRosAngle(350.0, false, 0.0), 10.0 * std::numbers::pi / 180, 1e-12);
@@ -185,17 +185,18 @@ TEST(RplidarLaserScan, MeasurementOrderAndRep117RangeLimits) {
   rev.first_sample_time = std::chrono::milliseconds(100);
   rev.last_sample_time = std::chrono::milliseconds(106);
   const LaserScanData s = toLaserScan(rev);
-  ASSERT_EQ(s.ranges.size(), 4U);
+  ASSERT_EQ(s.ranges_m.size(), 4U);
   // Measurement order: device 10, 20, 30, 40 -> ROS -10, -20, -30, -40 degrees.
   EXPECT_NEAR(s.angle_min_rad, -10.0 * kDeg, 1e-12);
   EXPECT_NEAR(s.angle_increment_rad, -10.0 * kDeg, 1e-12);
   EXPECT_NEAR(s.angle_max_rad, -40.0 * kDeg, 1e-12);
-  EXPECT_EQ(s.stamp, rev.first_sample_time);
+  EXPECT_EQ(s.stamp_ns, rev.first_sample_time.count());
+  EXPECT_TRUE(s.frame_id.empty());  // the node names the frame
   EXPECT_NEAR(s.time_increment_s, 0.002, 1e-12);
-  EXPECT_EQ(s.ranges[0], -kInf);  // REP-117: real return closer than 0.15 m
-  EXPECT_EQ(s.ranges[1], kInf);   // beyond 12 m
-  EXPECT_FLOAT_EQ(s.ranges[2], 5.0F);
-  EXPECT_EQ(s.ranges[3], kInf);  // no return
+  EXPECT_EQ(s.ranges_m[0], -kInf);  // REP-117: real return closer than 0.15 m
+  EXPECT_EQ(s.ranges_m[1], kInf);   // beyond 12 m
+  EXPECT_FLOAT_EQ(s.ranges_m[2], 5.0F);
+  EXPECT_EQ(s.ranges_m[3], kInf);  // no return
   EXPECT_FLOAT_EQ(s.intensities[0], 5.0F);
 
   // The sweep crosses device 0 (ROS -pi wrap): angles keep going, no jump.
@@ -215,9 +216,9 @@ TEST(RplidarLaserScan, MeasurementOrderAndRep117RangeLimits) {
   binned.bins = 36;
   rev.samples = {{0.0, 0.1, 5}, {0.5, 2.0, 5}, {10.0, 0.0, 0}};
   const LaserScanData b = toLaserScan(rev, binned);
-  EXPECT_EQ(b.ranges[0], -kInf);
-  EXPECT_EQ(b.ranges[1], kInf);
-  EXPECT_TRUE(toLaserScan(Revolution{}).ranges.empty());
+  EXPECT_EQ(b.ranges_m[0], -kInf);
+  EXPECT_EQ(b.ranges_m[1], kInf);
+  EXPECT_TRUE(toLaserScan(Revolution{}).ranges_m.empty());
   ScanConversionParams bad;
   bad.range_max_m = 0.0;
   EXPECT_FALSE(bad.validate().empty());

@@ -181,18 +181,18 @@ TEST(RplidarStream, SquareRoomRevolutionsMatchGeometry) {
   // ROS conversion: counter-clockwise angles; each ray at angle_min + i * increment, the
   // clockwise sweep giving a negative increment.
   const LaserScanData scan = toLaserScan(revs[3]);
-  ASSERT_EQ(scan.ranges.size(), emu.samplesPerRevolution());
+  ASSERT_EQ(scan.ranges_m.size(), emu.samplesPerRevolution());
   EXPECT_NEAR(scan.scan_time_s, 1.0 / 5.5, 0.02);
   EXPECT_NEAR(scan.angle_increment_rad, -2.0 * std::numbers::pi / 364.0, 1e-4);
   int checked = 0;
-  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
     const double a = rayAngle(scan, i);
     if (std::abs(a - 1.0) < 0.02 || std::abs(a - 1.2) < 0.02) continue;  // door edges
     const double truth = squareRoom(a);
     if (truth <= 0.0) {
-      EXPECT_TRUE(std::isinf(scan.ranges[i]));
+      EXPECT_TRUE(std::isinf(scan.ranges_m[i]));
     } else {
-      EXPECT_NEAR(scan.ranges[i], truth, 0.01) << "ray " << i << " angle " << a;
+      EXPECT_NEAR(scan.ranges_m[i], truth, 0.01) << "ray " << i << " angle " << a;
       ++checked;
     }
   }
@@ -202,19 +202,19 @@ TEST(RplidarStream, SquareRoomRevolutionsMatchGeometry) {
   ScanConversionParams binned;
   binned.bins = 720;
   const LaserScanData b = toLaserScan(revs[3], binned);
-  ASSERT_EQ(b.ranges.size(), 720U);
+  ASSERT_EQ(b.ranges_m.size(), 720U);
   EXPECT_NEAR(b.angle_min_rad, 0.0, 1e-12);
   EXPECT_NEAR(b.angle_increment_rad, -2.0 * std::numbers::pi / 720.0, 1e-12);
   EXPECT_NEAR(b.time_increment_s, b.scan_time_s / 720.0, 1e-12);
   int bins_checked = 0;
-  for (std::size_t k = 0; k < b.ranges.size(); ++k) {
+  for (std::size_t k = 0; k < b.ranges_m.size(); ++k) {
     const double a = rayAngle(b, k);
     // 364 samples over 720 bins: bins without a sample stay +inf; skip the door's edges.
-    if (!std::isfinite(b.ranges[k]) || std::abs(a - 1.0) < 0.03 || std::abs(a - 1.2) < 0.03) {
+    if (!std::isfinite(b.ranges_m[k]) || std::abs(a - 1.0) < 0.03 || std::abs(a - 1.2) < 0.03) {
       continue;
     }
     // Nearest return of samples within half a bin: at most that much geometry change.
-    EXPECT_NEAR(b.ranges[k], squareRoom(a), 0.06) << "bin " << k << " angle " << a;
+    EXPECT_NEAR(b.ranges_m[k], squareRoom(a), 0.06) << "bin " << k << " angle " << a;
     ++bins_checked;
   }
   EXPECT_GT(bins_checked, 300);
@@ -240,8 +240,8 @@ TEST(RplidarStream, PerRayTimeAndAngleAreTheMeasurements) {
     const Revolution& rev = revs[r];
     ASSERT_EQ(rev.samples.size(), n);
     const LaserScanData scan = toLaserScan(rev);
-    ASSERT_EQ(scan.ranges.size(), n);
-    EXPECT_EQ(scan.stamp, rev.first_sample_time);
+    ASSERT_EQ(scan.ranges_m.size(), n);
+    EXPECT_EQ(scan.stamp_ns, rev.first_sample_time.count());
     EXPECT_NEAR(scan.time_increment_s, period_s, 1e-3 * period_s);
     double max_time_error_s = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -255,7 +255,8 @@ TEST(RplidarStream, PerRayTimeAndAngleAreTheMeasurements) {
       // The parser stamps a node when the next one arrives (its in-sync check), here exactly
       // one sample interval later; the driver session backs that off from the stamp.
       const double true_s = static_cast<double>(r * n + j + 1) * period_s;
-      const double ray_s = toSeconds(scan.stamp) + static_cast<double>(i) * scan.time_increment_s;
+      const double ray_s =
+          toSeconds(Time(scan.stamp_ns)) + static_cast<double>(i) * scan.time_increment_s;
       EXPECT_NEAR(ray_s, true_s, 0.5 * period_s) << "ray " << i;
       max_time_error_s = std::max(max_time_error_s, std::abs(ray_s - true_s));
       // The ray's angle is the sample's converted angle (within the q6 quantisation).
@@ -263,7 +264,7 @@ TEST(RplidarStream, PerRayTimeAndAngleAreTheMeasurements) {
       EXPECT_NEAR(std::remainder(ros - sample_ros, 2.0 * std::numbers::pi), 0.0, 1e-3)
           << "ray " << i;
       if (rev.samples[i].distance_m > 0.0) {
-        EXPECT_FLOAT_EQ(scan.ranges[i], static_cast<float>(rev.samples[i].distance_m));
+        EXPECT_FLOAT_EQ(scan.ranges_m[i], static_cast<float>(rev.samples[i].distance_m));
       }
     }
     std::cout << "per-ray time error vs emulator measurement time (+1 node): max "

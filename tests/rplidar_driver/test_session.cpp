@@ -102,20 +102,20 @@ struct Rig {
 // Every ray within 1 cm of the room (no return = +inf), angles from angle_min + i * increment.
 void expectRoom(const rp::LaserScanData& scan) {
   std::size_t checked = 0;
-  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
     // Rays run clockwise from angle_min and may pass -pi: compare in [-pi, pi].
     const double a = std::remainder(
         scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad, 2.0 * kPi);
     if (std::abs(a - 2.0) < 0.02 || std::abs(a - 2.2) < 0.02) continue;  // doorway edges
     const double truth = room(a);
     if (truth <= 0.0) {
-      EXPECT_TRUE(std::isinf(scan.ranges[i])) << "ray " << i;
+      EXPECT_TRUE(std::isinf(scan.ranges_m[i])) << "ray " << i;
     } else {
-      EXPECT_NEAR(scan.ranges[i], truth, 0.01) << "ray " << i << " angle " << a;
+      EXPECT_NEAR(scan.ranges_m[i], truth, 0.01) << "ray " << i << " angle " << a;
       ++checked;
     }
   }
-  EXPECT_GT(checked, scan.ranges.size() * 9 / 10);
+  EXPECT_GT(checked, scan.ranges_m.size() * 9 / 10);
 }
 
 }  // namespace
@@ -153,8 +153,8 @@ TEST(RplidarSession, StartUpSequenceThenScansOfTheRoom) {
   for (std::size_t k = 0; k < rig.scans.size(); ++k) {
     const auto& scan = rig.scans[k];
     SCOPED_TRACE("scan " + std::to_string(k));
-    ASSERT_EQ(scan.ranges.size(), rig.emu.samplesPerRevolution());
-    EXPECT_EQ(scan.intensities.size(), scan.ranges.size());
+    ASSERT_EQ(scan.ranges_m.size(), rig.emu.samplesPerRevolution());
+    EXPECT_EQ(scan.intensities.size(), scan.ranges_m.size());
     EXPECT_NEAR(scan.angle_increment_rad, -2.0 * kPi / 364.0, 1e-4);  // clockwise sweep
     // samples x the device's sample duration (GET_SAMPLERATE)
     EXPECT_NEAR(scan.scan_time_s, 364 * 500e-6, 1e-9);
@@ -166,9 +166,10 @@ TEST(RplidarSession, StartUpSequenceThenScansOfTheRoom) {
     // sample clock at its first update after the SCAN request, one 5 ms step after it was sent.
     const double truth_s =
         amr::protocols::toSeconds(*rig.scan_written_at) + 0.005 + static_cast<double>(k) * rev_s;
-    EXPECT_NEAR(amr::protocols::toSeconds(scan.stamp), truth_s, 0.002);
-    max_stamp_error_s =
-        std::max(max_stamp_error_s, std::abs(amr::protocols::toSeconds(scan.stamp) - truth_s));
+    EXPECT_NEAR(amr::protocols::toSeconds(amr::protocols::Time(scan.stamp_ns)), truth_s, 0.002);
+    max_stamp_error_s = std::max(
+        max_stamp_error_s,
+        std::abs(amr::protocols::toSeconds(amr::protocols::Time(scan.stamp_ns)) - truth_s));
   }
   std::cout << "stamp error vs the emulator's first-sample time: max " << max_stamp_error_s * 1e3
             << " ms over " << rig.scans.size() << " scans (bytes read in 5 ms steps)\n";
@@ -187,7 +188,7 @@ TEST(RplidarSession, FixedBinsInSweepOrderFromX) {
   rig.run(1.5);
   ASSERT_FALSE(rig.scans.empty());
   const auto& scan = rig.scans.back();
-  ASSERT_EQ(scan.ranges.size(), 360U);
+  ASSERT_EQ(scan.ranges_m.size(), 360U);
   // Bin 0 at device 0 degrees (+x), then clockwise like the sweep: bin k at -k degrees.
   EXPECT_NEAR(scan.angle_min_rad, 0.0, 1e-9);
   EXPECT_NEAR(scan.angle_increment_rad, -kPi / 180.0, 1e-12);
@@ -195,9 +196,9 @@ TEST(RplidarSession, FixedBinsInSweepOrderFromX) {
   EXPECT_NEAR(scan.time_increment_s, scan.scan_time_s / 360.0, 1e-12);
   expectRoom(scan);
   // +x wall is 2.0 m away, +y wall (ROS +90 = -270 degrees) 2.1 m, -y wall 1.5 m.
-  EXPECT_NEAR(scan.ranges[0], 2.0, 0.01);
-  EXPECT_NEAR(scan.ranges[270], 2.1, 0.01);
-  EXPECT_NEAR(scan.ranges[90], 1.5, 0.01);
+  EXPECT_NEAR(scan.ranges_m[0], 2.0, 0.01);
+  EXPECT_NEAR(scan.ranges_m[270], 2.1, 0.01);
+  EXPECT_NEAR(scan.ranges_m[90], 1.5, 0.01);
 }
 
 TEST(RplidarSession, TenPercentGarbageLosesOnlyAffectedRevolutions) {
@@ -225,7 +226,7 @@ TEST(RplidarSession, TenPercentGarbageLosesOnlyAffectedRevolutions) {
   EXPECT_GE(rig.scans.size() + es.revolutions_faulted, finished)
       << "scans " << rig.scans.size() << " faulted " << es.revolutions_faulted;
   for (const auto& scan : rig.scans) {
-    ASSERT_EQ(scan.ranges.size(), rig.emu.samplesPerRevolution());
+    ASSERT_EQ(scan.ranges_m.size(), rig.emu.samplesPerRevolution());
     expectRoom(scan);
   }
   EXPECT_TRUE(rig.closes.empty());

@@ -37,7 +37,7 @@ double deviceToRosAngle(double device_angle_deg, bool flip, double yaw_offset_ra
 LaserScanData toLaserScan(const Revolution& rev, const ScanConversionParams& p) {
   constexpr float kInf = std::numeric_limits<float>::infinity();
   LaserScanData scan;
-  scan.stamp = rev.first_sample_time;
+  scan.stamp_ns = rev.first_sample_time.count();
   scan.range_min_m = p.range_min_m;
   scan.range_max_m = p.range_max_m;
   const std::size_t n = rev.samples.size();
@@ -66,7 +66,7 @@ LaserScanData toLaserScan(const Revolution& rev, const ScanConversionParams& p) 
     scan.angle_max_rad =
         scan.angle_min_rad + scan.angle_increment_rad * static_cast<double>(bins - 1);
     scan.time_increment_s = scan.scan_time_s / static_cast<double>(bins);
-    scan.ranges.assign(bins, kInf);
+    scan.ranges_m.assign(bins, kInf);
     scan.intensities.assign(bins, 0.0F);
     std::vector<bool> filled(bins, false);
     for (const Sample& s : rev.samples) {
@@ -76,9 +76,9 @@ LaserScanData toLaserScan(const Revolution& rev, const ScanConversionParams& p) 
       const auto idx = static_cast<std::size_t>(((k % bins_i) + bins_i) % bins_i);
       const float r = rangeOf(s);
       // Several samples in one bin: keep the nearest return (conservative for obstacles).
-      if (!filled[idx] || r < scan.ranges[idx]) {
+      if (!filled[idx] || r < scan.ranges_m[idx]) {
         filled[idx] = true;
-        scan.ranges[idx] = r;
+        scan.ranges_m[idx] = r;
         scan.intensities[idx] = static_cast<float>(s.quality);
       }
     }
@@ -99,10 +99,10 @@ LaserScanData toLaserScan(const Revolution& rev, const ScanConversionParams& p) 
     scan.time_increment_s = scan.scan_time_s / static_cast<double>(n);
   }
   scan.angle_max_rad = scan.angle_min_rad + scan.angle_increment_rad * static_cast<double>(n - 1);
-  scan.ranges.reserve(n);
+  scan.ranges_m.reserve(n);
   scan.intensities.reserve(n);
   for (const Sample& s : rev.samples) {
-    scan.ranges.push_back(rangeOf(s));
+    scan.ranges_m.push_back(rangeOf(s));
     scan.intensities.push_back(static_cast<float>(s.quality));
   }
   return scan;

@@ -404,17 +404,19 @@ void Session::emit(const rp::Revolution& rev) {
   const double sample_s = 1e-6 * (status_.sample_rate ? status_.sample_rate->std_sample_duration_us
                                                       : kLegacySampleDurationUs);
   scan.scan_time_s = sample_s * static_cast<double>(rev.samples.size());
-  scan.time_increment_s = scan.scan_time_s / static_cast<double>(scan.ranges.size());
+  scan.time_increment_s = scan.scan_time_s / static_cast<double>(scan.ranges_m.size());
   // The parser stamps a node when it takes it, i.e. when the next node has arrived (its
   // in-sync check): back off two node transmissions to the start of the first node, and the
   // device's own latency.
   const double node_s = 10.0 * static_cast<double>(rp::kNodeSize) / params_.baud_rate;
-  scan.stamp = rev.first_sample_time - protocols::fromSeconds(2.0 * node_s + params_.latency_s);
-  if (last_scan_stamp_ && scan.stamp > *last_scan_stamp_) {
-    status_.scan_rate_hz = 1.0 / protocols::toSeconds(scan.stamp - *last_scan_stamp_);
+  const Time stamp =
+      rev.first_sample_time - protocols::fromSeconds(2.0 * node_s + params_.latency_s);
+  scan.stamp_ns = stamp.count();
+  if (last_scan_stamp_ && stamp > *last_scan_stamp_) {
+    status_.scan_rate_hz = 1.0 / protocols::toSeconds(stamp - *last_scan_stamp_);
   }
-  last_scan_stamp_ = scan.stamp;
-  status_.samples_per_scan = scan.ranges.size();
+  last_scan_stamp_ = stamp;
+  status_.samples_per_scan = scan.ranges_m.size();
   ++status_.counters.scans;
   if (!announced_) {
     announced_ = true;

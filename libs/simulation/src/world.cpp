@@ -506,11 +506,11 @@ struct World::Impl {
     scan.stamp_ns = moving ? start_ns : time_ns;
     scan.angle_min_rad = m.angle_min_rad;
     scan.angle_max_rad = m.angle_max_rad;
-    scan.angle_increment_rad = static_cast<float>(p.angle_increment_rad);
-    scan.scan_time_s = static_cast<float>(scan_time_s);
-    scan.time_increment_s = static_cast<float>(beam_dt_s);
-    scan.range_min_m = static_cast<float>(p.range_min_m);
-    scan.range_max_m = static_cast<float>(p.range_max_m);
+    scan.angle_increment_rad = p.angle_increment_rad;
+    scan.scan_time_s = scan_time_s;
+    scan.time_increment_s = beam_dt_s;
+    scan.range_min_m = p.range_min_m;
+    scan.range_max_m = p.range_max_m;
     scan.ranges_m.assign(beams, std::numeric_limits<float>::infinity());
     scan.intensities.assign(beams, 0.0F);
     const auto first_entry = [](double t_in, double /*t_out*/) { return t_in; };

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "amr/geometry/laser_scan.hpp"
 #include "amr/protocols/scan_stream_parser.hpp"
 #include "amr/protocols/time.hpp"
 
@@ -41,20 +42,10 @@ struct ScanConversionParams {
   std::vector<std::string> validate() const;
 };
 
-struct LaserScanData {
-  Time stamp{};  // time of the first measured sample of the revolution
-  double angle_min_rad{0.0};
-  double angle_max_rad{0.0};
-  double angle_increment_rad{0.0};  // negative: clockwise sweep (positive when flipped)
-  // Time between rays (positive): ray i was measured at stamp + i * time_increment (binned:
-  // scan_time / bins, the sweep time per bin).
-  double time_increment_s{0.0};
-  double scan_time_s{0.0};
-  double range_min_m{0.0};
-  double range_max_m{0.0};
-  std::vector<float> ranges;       // REP-117: -inf closer than range_min, +inf none / too far
-  std::vector<float> intensities;  // device quality 0..63
-};
+// The scan type is amr_geometry's (shared with the simulator): frame_id stays empty (the node
+// names the frame); stamp_ns is the protocols::Time of the first measured sample of the
+// revolution; time_increment_s is scan_time / bins when binned; intensities are the quality.
+using LaserScanData = geometry::LaserScanData;
 
 // Device clockwise degrees -> ROS counter-clockwise radians in [-pi, pi).
 double deviceToRosAngle(double device_angle_deg, bool flip, double yaw_offset_rad);

@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "amr/geometry/laser_scan.hpp"
 #include "amr/geometry/se2.hpp"
 #include "amr/kinematics/limits.hpp"
 #include "amr/kinematics/wheel_odometry.hpp"
@@ -102,22 +103,10 @@ struct WorldParams {
   std::vector<std::string> validate() const;
 };
 
-/// sensor_msgs/LaserScan equivalent. ranges: +inf = no return (blocked sector, dropout, out of
-/// range), REP-117. Taken when the scan is complete: beam i was cast at
-/// stamp_ns + i * time_increment_s from the robot pose at that time (motion distortion).
-struct LaserScanData {
-  std::string frame_id;
-  std::int64_t stamp_ns = 0;  // time of the first beam
-  float angle_min_rad = 0.0F;
-  float angle_max_rad = 0.0F;
-  float angle_increment_rad = 0.0F;
-  float time_increment_s = 0.0F;
-  float scan_time_s = 0.0F;
-  float range_min_m = 0.0F;
-  float range_max_m = 0.0F;
-  std::vector<float> ranges_m;
-  std::vector<float> intensities;
-};
+/// Scans are amr_geometry's LaserScanData (shared with the RPLIDAR driver). A simulated scan is
+/// taken when complete: beam i was cast at stamp_ns + i * time_increment_s from the robot pose
+/// at that time (motion distortion); frame_id tells which lidar.
+using LaserScanData = geometry::LaserScanData;
 
 /// sensor_msgs/Image (16UC1, mm) + CameraInfo equivalent.
 struct DepthImageData {
