@@ -27,7 +27,7 @@ inline msg::LaserScan toLaserScanMsg(protocols::rplidar::LaserScanData& scan,
   m.scan_time = static_cast<float>(scan.scan_time_s);
   m.range_min = static_cast<float>(scan.range_min_m);
   m.range_max = static_cast<float>(scan.range_max_m);
-  dds::borrow(m.ranges, scan.ranges);
+  dds::borrow(m.ranges, scan.ranges_m);
   dds::borrow(m.intensities, scan.intensities);
   return m;
 }

@@ -45,8 +45,7 @@ void RplidarNode::declareParams(params::Registry& r, Params& p) {
             {.description = "first reconnect delay", .unit = "s", .min = 0.01, .max = 60.0});
   r.declare("retry_max_s", p.retry_max_s,
             {.description = "longest reconnect delay", .unit = "s", .min = 0.01, .max = 600.0});
-  r.declare("diagnostics_period_s", p.diagnostics_period_s,
-            {.description = "/diagnostics period", .unit = "s", .min = 0.1, .max = 60.0});
+  declareDiagnosticsPeriod(r, p.diagnostics_period_s);
   r.declare("range_min_m", s.conversion.range_min_m,
             {.description = "shorter real returns become -inf (REP-117)",
              .unit = "m",
@@ -117,13 +116,14 @@ RplidarNode::RplidarNode(Node& node, const Params& p)
       p_(p),
       session_(sessionParams(p)),
       backoff_(backoffParams(p), std::hash<std::string>{}(p.device)),
-      buffer_(4096) {
+      buffer_(4096),
+      diagnostics_(node, p.diagnostics_period_s) {
   scan_pub_ = node.createPublisher<msg::LaserScan>(p.topic, topics::kScanFront.qos.writer);
-  diag_pub_ = node.createPublisher(topics::kDiagnostics);
   node.createTimer(std::chrono::milliseconds(p.poll_period_ms), [this] { tick(); });
-  node.createTimer(
-      std::chrono::duration_cast<Duration>(std::chrono::duration<double>(p.diagnostics_period_s)),
-      [this] { publishDiagnostics(); });
+  // Status "<node>: /scan_front"; the hardware id is the device until its info is known.
+  diagnostics_.add(node.resolveTopic(p.topic), [this](DiagnosticStatusBuilder& s) {
+    toDiagnosticStatus(session_.status(), p_.device, s);
+  });
   node.log().info("{} -> {} (frame {}), {} baud", p.device, node.resolveTopic(p.topic), p.frame_id,
                   p.baud);
   tick();
@@ -134,7 +134,7 @@ RplidarNode::~RplidarNode() {
   session_.shutdown();
   execute(steadyNow());
   if (port_) node_.log().info("{}: stopped, motor off", p_.device);
-  publishDiagnostics();
+  diagnostics_.forceUpdate();  // the last status says stopped
 }
 
 Time RplidarNode::steadyNow() const {
@@ -240,7 +240,8 @@ void RplidarNode::publishScans(Time now) {
 }
 
 void RplidarNode::logEvents() {
-  for (const auto& e : session_.takeEvents()) {
+  const auto events = session_.takeEvents();
+  for (const auto& e : events) {
     switch (e.level) {
       case rplidar_driver::Level::Ok:
         node_.log().info("{}: {}", p_.device, e.text);
@@ -253,17 +254,7 @@ void RplidarNode::logEvents() {
         break;
     }
   }
-}
-
-void RplidarNode::publishDiagnostics() {
-  const DiagnosticText text =
-      diagnosticText(session_.status(), p_.device, node_.resolveTopic(p_.topic));
-  std::vector<msg::KeyValue> kv;
-  msg::DiagnosticStatus st = toDiagnosticStatus(text, session_.status().level, kv);
-  msg::DiagnosticArray arr{};
-  arr.header.stamp = node_.now();
-  dds::borrow(arr.status, &st, 1);
-  diag_pub_->publish(arr);
+  if (!events.empty()) diagnostics_.forceUpdate();  // a state change does not wait for the period
 }
 
 }  // namespace amr::rplidar_node

@@ -12,6 +12,7 @@
 #include "amr/io/serial_port.hpp"
 #include "amr/params/registry.hpp"
 #include "amr/rplidar_driver/session.hpp"
+#include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 
 namespace amr::rplidar_node {
@@ -51,7 +52,6 @@ class RplidarNode {
   void execute(protocols::Time now);
   void publishScans(protocols::Time now);
   void logEvents();
-  void publishDiagnostics();
 
   Node& node_;
   Params p_;
@@ -63,7 +63,7 @@ class RplidarNode {
   bool dtr_warned_ = false;
   std::vector<uint8_t> buffer_;
   std::shared_ptr<dds::Publisher<msg::LaserScan>> scan_pub_;
-  std::shared_ptr<dds::Publisher<msg::DiagnosticArray>> diag_pub_;
+  DiagnosticsUpdater diagnostics_;
 };
 
 }  // namespace amr::rplidar_node
