@@ -20,7 +20,7 @@ constexpr std::uint64_t kBackoffSeed = 0x63616d657261ULL;  // "camera"
 // At most this many frames are taken per poll, so a burst cannot starve the IMU timer.
 constexpr int kMaxFramesPerPoll = 4;
 
-using DiagLevel = msg::DiagnosticStatusConstants;
+using DiagLevel = DiagnosticLevel;
 
 std::int64_t monotonicNowNs() {
   timespec ts{};
@@ -58,8 +58,8 @@ void add(camera_io::ImuCounters& total, const camera_io::ImuCounters& c) {
   if (!c.last_error.empty()) total.last_error = c.last_error;
 }
 
-std::string rate(std::uint64_t count, double period_s) {
-  return std::to_string(static_cast<double>(count) / period_s);
+double rate(std::uint64_t count, double period_s) {
+  return static_cast<double>(count) / period_s;
 }
 
 io::BackoffParams backoffParams(const CameraParams& p) {
@@ -144,9 +144,7 @@ void CameraNode::declareParams(params::Registry& r, Params& p) {
              .max = 60.0});
   r.declare("retry_max_s", p.retry_max_s,
             {.description = "longest reopen delay", .unit = "s", .min = 0.01, .max = 600.0});
-  r.declare(
-      "diagnostics_period_s", p.diagnostics_period_s,
-      {.description = "period of the /diagnostics report", .unit = "s", .min = 0.1, .max = 60.0});
+  declareDiagnosticsPeriod(r, p.diagnostics_period_s);
 
   auto d = r.group("depth");
   d.declare("enabled", p.depth.enabled, {.description = "publish the depth stream"});
@@ -250,9 +248,9 @@ CameraNode::CameraNode(Node& node, const Params& params)
       imu_frame_id_(params.imu.frame_id.empty() ? "camera_" + params.position + "_imu_frame"
                                                 : params.imu.frame_id),
       depth_backoff_(backoffParams(params), kBackoffSeed ^ std::hash<std::string>{}(node.name())),
-      imu_backoff_(backoffParams(params), ~kBackoffSeed ^ std::hash<std::string>{}(node.name())) {
+      imu_backoff_(backoffParams(params), ~kBackoffSeed ^ std::hash<std::string>{}(node.name())),
+      diagnostics_(node, params.diagnostics_period_s) {
   const bool rear = params.position == "rear";
-  diag_pub_ = node.createPublisher(topics::kDiagnostics);
   if (params.depth.enabled) {
     calibration_ = loadCalibration(params);
     distortion_ = calibration_.d;
@@ -290,8 +288,11 @@ CameraNode::CameraNode(Node& node, const Params& params)
     node.createTimer(std::chrono::nanoseconds(secondsToNs(1.0 / params.imu.rate_hz)),
                      [this] { pollImu(); });
   }
-  node.createTimer(std::chrono::nanoseconds(secondsToNs(params.diagnostics_period_s)),
-                   [this] { report(); });
+  // Statuses "<node>: depth" and "<node>: imu", for the streams that are enabled.
+  if (params.depth.enabled)
+    diagnostics_.add("depth", [this](DiagnosticStatusBuilder& s) { diagnoseDepth(s); });
+  if (params.imu.enabled)
+    diagnostics_.add("imu", [this](DiagnosticStatusBuilder& s) { diagnoseImu(s); });
 }
 
 bool CameraNode::openDepth(std::int64_t now_ns) {
@@ -481,84 +482,69 @@ camera_io::ImuCounters CameraNode::imuCounters() const {
   return c;
 }
 
-void CameraNode::report() {
+void CameraNode::diagnoseDepth(DiagnosticStatusBuilder& r) {
   const std::int64_t now_ns = node_.nowNs();
   const double period_s = params_.diagnostics_period_s;
-  std::vector<DiagnosticReport> reports;
-  const std::string prefix = "camera_" + params_.position + " ";
-  if (params_.depth.enabled) {
-    const camera_io::SourceCounters c = depthCounters();
-    DiagnosticReport r;
-    r.name = prefix + "depth";
-    r.hardware_id = depth_hardware_id_;
-    const bool stale =
-        last_frame_ns_ == 0 || now_ns - last_frame_ns_ > secondsToNs(params_.depth.stale_after_s);
-    if (!depth_ && !end_of_stream_) {
-      r.level = DiagLevel::ERROR;
-      r.message = "device not open: " + depth_open_error_;
-      if (depth_open_error_.empty()) r.message = "device lost: " + c.last_error;
-    } else if (end_of_stream_) {
-      r.level = DiagLevel::OK;
-      r.message = "end of recording";
-    } else if (c.rejected > reported_rejected_ || c.dropped > reported_dropped_) {
-      r.level = DiagLevel::WARN;  // before STALE: frames arrive, but bad ones
-      r.message = "bad or dropped frames: " + c.last_error;
-    } else if (stale) {
-      r.level = DiagLevel::STALE;
-      r.message = "no frame for " + std::to_string(params_.depth.stale_after_s) + " s";
-    } else {
-      r.level = DiagLevel::OK;
-      r.message = "ok";
-    }
-    r.values = {{"frames", std::to_string(c.frames)},
-                {"published", std::to_string(depth_published_)},
-                {"rate_hz", rate(c.frames - reported_frames_, period_s)},
-                {"rejected", std::to_string(c.rejected)},
-                {"dropped", std::to_string(c.dropped)},
-                {"device_errors", std::to_string(c.device_errors)},
-                {"open_failures", std::to_string(depth_totals_.open_failures)},
-                {"last_error", c.last_error.empty() ? depth_open_error_ : c.last_error}};
-    reported_frames_ = c.frames;
-    reported_rejected_ = c.rejected;
-    reported_dropped_ = c.dropped;
-    reports.push_back(std::move(r));
+  const camera_io::SourceCounters c = depthCounters();
+  r.hardwareId(depth_hardware_id_);
+  const bool stale =
+      last_frame_ns_ == 0 || now_ns - last_frame_ns_ > secondsToNs(params_.depth.stale_after_s);
+  if (!depth_ && !end_of_stream_) {
+    r.summary(DiagLevel::Error, depth_open_error_.empty()
+                                    ? "device lost: " + c.last_error
+                                    : "device not open: " + depth_open_error_);
+  } else if (end_of_stream_) {
+    r.summary(DiagLevel::Ok, "end of recording");
+  } else if (c.rejected > reported_rejected_ || c.dropped > reported_dropped_) {
+    // Before STALE: frames arrive, but bad ones.
+    r.summary(DiagLevel::Warn, "bad or dropped frames: " + c.last_error);
+  } else if (stale) {
+    r.summary(DiagLevel::Stale,
+              "no frame for " + formatDiagnosticValue(params_.depth.stale_after_s) + " s");
+  } else {
+    r.summary(DiagLevel::Ok, "ok");
   }
-  if (params_.imu.enabled) {
-    const camera_io::ImuCounters c = imuCounters();
-    DiagnosticReport r;
-    r.name = prefix + "imu";
-    r.hardware_id = imu_            ? imu_->describe()
-                    : imu_buffered_ ? imu_buffered_->describe()
-                                    : imu_hardware_id_;
-    const bool stale =
-        last_imu_ns_ == 0 || now_ns - last_imu_ns_ > secondsToNs(params_.imu.stale_after_s);
-    if (!imuOpen()) {
-      r.level = DiagLevel::ERROR;
-      r.message = "device not open: " + (imu_open_error_.empty() ? c.last_error : imu_open_error_);
-    } else if (c.bad_values > reported_bad_values_) {
-      r.level = DiagLevel::WARN;
-      r.message = "bad sysfs values: " + c.last_error;
-    } else if (stale) {
-      r.level = DiagLevel::STALE;
-      r.message = "no sample for " + std::to_string(params_.imu.stale_after_s) + " s";
-    } else {
-      r.level = DiagLevel::OK;
-      r.message = "ok";
-    }
-    r.values = {{"samples", std::to_string(c.samples)},
-                {"rate_hz", rate(c.samples - reported_samples_, period_s)},
-                {"bad_values", std::to_string(c.bad_values)},
-                {"lost", std::to_string(c.lost)},
-                {"open_failures", std::to_string(imu_totals_.open_failures)},
-                {"last_error", c.last_error.empty() ? imu_open_error_ : c.last_error}};
-    reported_samples_ = c.samples;
-    reported_bad_values_ = c.bad_values;
-    reports.push_back(std::move(r));
+  r.add("frames", c.frames);
+  r.add("published", depth_published_);
+  r.add("rate_hz", rate(c.frames - reported_frames_, period_s));
+  r.add("rejected", c.rejected);
+  r.add("dropped", c.dropped);
+  r.add("device_errors", c.device_errors);
+  r.add("open_failures", depth_totals_.open_failures);
+  r.add("last_error", c.last_error.empty() ? depth_open_error_ : c.last_error);
+  reported_frames_ = c.frames;
+  reported_rejected_ = c.rejected;
+  reported_dropped_ = c.dropped;
+}
+
+void CameraNode::diagnoseImu(DiagnosticStatusBuilder& r) {
+  const std::int64_t now_ns = node_.nowNs();
+  const double period_s = params_.diagnostics_period_s;
+  const camera_io::ImuCounters c = imuCounters();
+  r.hardwareId(imu_            ? imu_->describe()
+               : imu_buffered_ ? imu_buffered_->describe()
+                               : imu_hardware_id_);
+  const bool stale =
+      last_imu_ns_ == 0 || now_ns - last_imu_ns_ > secondsToNs(params_.imu.stale_after_s);
+  if (!imuOpen()) {
+    r.summary(DiagLevel::Error,
+              "device not open: " + (imu_open_error_.empty() ? c.last_error : imu_open_error_));
+  } else if (c.bad_values > reported_bad_values_) {
+    r.summary(DiagLevel::Warn, "bad sysfs values: " + c.last_error);
+  } else if (stale) {
+    r.summary(DiagLevel::Stale,
+              "no sample for " + formatDiagnosticValue(params_.imu.stale_after_s) + " s");
+  } else {
+    r.summary(DiagLevel::Ok, "ok");
   }
-  if (reports.empty()) return;
-  std::vector<std::vector<msg::KeyValue>> key_values;
-  std::vector<msg::DiagnosticStatus> statuses;
-  diag_pub_->publish(toDiagnosticArray(reports, key_values, statuses, now_ns));
+  r.add("samples", c.samples);
+  r.add("rate_hz", rate(c.samples - reported_samples_, period_s));
+  r.add("bad_values", c.bad_values);
+  r.add("lost", c.lost);
+  r.add("open_failures", imu_totals_.open_failures);
+  r.add("last_error", c.last_error.empty() ? imu_open_error_ : c.last_error);
+  reported_samples_ = c.samples;
+  reported_bad_values_ = c.bad_values;
 }
 
 }  // namespace amr::camera

@@ -19,6 +19,7 @@
 #include "amr/camera_io/iio_imu.hpp"
 #include "amr/io/backoff.hpp"
 #include "amr/params/registry.hpp"
+#include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "conversions.hpp"
 
@@ -108,7 +109,8 @@ class CameraNode {
   bool openImu(std::int64_t now_ns);
   camera_io::ImuCounters imuCounters() const;
 
-  void report();
+  void diagnoseDepth(DiagnosticStatusBuilder& status);
+  void diagnoseImu(DiagnosticStatusBuilder& status);
 
   Node& node_;
   Params params_;
@@ -158,7 +160,7 @@ class CameraNode {
   std::shared_ptr<dds::Publisher<msg::Image>> image_pub_;
   std::shared_ptr<dds::Publisher<msg::CameraInfo>> info_pub_;
   std::shared_ptr<dds::Publisher<msg::Imu>> imu_pub_;
-  std::shared_ptr<dds::Publisher<msg::DiagnosticArray>> diag_pub_;
+  DiagnosticsUpdater diagnostics_;
 };
 
 }  // namespace amr::camera

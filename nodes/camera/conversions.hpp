@@ -86,42 +86,4 @@ inline msg::Imu toImuMsg(const camera_io::ImuSample& sample, const std::string& 
   return out;
 }
 
-// One DiagnosticStatus with its strings owned here.
-struct DiagnosticReport {
-  std::uint8_t level = 0;  // DiagnosticStatusConstants
-  std::string name;
-  std::string message;
-  std::string hardware_id;
-  std::vector<std::pair<std::string, std::string>> values;
-};
-
-// Builds a DiagnosticArray that borrows from `reports`, `key_values` and `statuses`.
-inline msg::DiagnosticArray toDiagnosticArray(std::vector<DiagnosticReport>& reports,
-                                              std::vector<std::vector<msg::KeyValue>>& key_values,
-                                              std::vector<msg::DiagnosticStatus>& statuses,
-                                              std::int64_t stamp_ns) {
-  key_values.assign(reports.size(), {});
-  statuses.assign(reports.size(), msg::DiagnosticStatus{});
-  for (std::size_t i = 0; i < reports.size(); ++i) {
-    DiagnosticReport& r = reports[i];
-    auto& kvs = key_values[i];
-    kvs.resize(r.values.size());
-    for (std::size_t j = 0; j < r.values.size(); ++j) {
-      kvs[j] = msg::KeyValue{};
-      dds::borrow(kvs[j].key, r.values[j].first);
-      dds::borrow(kvs[j].value, r.values[j].second);
-    }
-    msg::DiagnosticStatus& st = statuses[i];
-    st.level = r.level;
-    dds::borrow(st.name, r.name);
-    dds::borrow(st.message, r.message);
-    dds::borrow(st.hardware_id, r.hardware_id);
-    dds::borrow(st.values, kvs);
-  }
-  msg::DiagnosticArray out{};
-  out.header.stamp = toTimeMsg(stamp_ns);
-  dds::borrow(out.status, statuses);
-  return out;
-}
-
 }  // namespace amr::camera

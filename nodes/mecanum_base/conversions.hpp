@@ -21,9 +21,7 @@
 
 namespace amr::mecanum_base {
 
-inline geometry::Twist2 fromMsg(const msg::Twist& twist) {
-  return {twist.linear.x, twist.linear.y, twist.angular.z};
-}
+// /cmd_vel: tf_ros::fromMsg(const msg::Twist&), shared with the simulator (NaN/inf rejected).
 
 // /base/clear_errors target -> the 0x441 code; nullopt for a target the frame does not have.
 inline std::optional<protocols::agilex::FaultClear> fromMsg(const msg::BaseClearErrors& request) {
@@ -159,31 +157,6 @@ inline msg::BaseState toBaseStateMsg(const base_driver::BaseState& s, bool link_
   out.protocol_v1 = s.protocol_v1;
   dds::borrow(out.status_text, status_text);
   return out;
-}
-
-// One DiagnosticStatus with string key/values, kept alive by the storage.
-struct DiagnosticStorage {
-  uint8_t level = 0;
-  std::string name;
-  std::string message;
-  std::string hardware_id;
-  std::vector<std::pair<std::string, std::string>> values;
-  std::vector<msg::KeyValue> kv;
-};
-
-inline msg::DiagnosticStatus toDiagnosticStatus(DiagnosticStorage& d) {
-  d.kv.assign(d.values.size(), msg::KeyValue{});
-  for (std::size_t i = 0; i < d.values.size(); ++i) {
-    dds::borrow(d.kv[i].key, d.values[i].first);
-    dds::borrow(d.kv[i].value, d.values[i].second);
-  }
-  msg::DiagnosticStatus st{};
-  st.level = d.level;
-  dds::borrow(st.name, d.name);
-  dds::borrow(st.message, d.message);
-  dds::borrow(st.hardware_id, d.hardware_id);
-  dds::borrow(st.values, d.kv);
-  return st;
 }
 
 }  // namespace amr::mecanum_base

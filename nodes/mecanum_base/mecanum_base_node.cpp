@@ -55,12 +55,6 @@ std::string hex(uint32_t v) {
   return buf.data();
 }
 
-std::string fixed(double v, int digits = 3) {
-  std::array<char, 32> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", digits, v);
-  return buf.data();
-}
-
 double rate(uint64_t now, uint64_t before, double dt_s) {
   return dt_s > 0.0 ? static_cast<double>(now - before) / dt_s : 0.0;
 }
@@ -208,8 +202,7 @@ void MecanumBase::declareParams(params::Registry& r, Params& p) {
              .unit = "Hz",
              .min = 0.1,
              .max = 100.0});
-  r.declare("diagnostics_period_s", p.diagnostics_period_s,
-            {.description = "/diagnostics period", .unit = "s", .min = 0.1, .max = 60.0});
+  declareDiagnosticsPeriod(r, p.diagnostics_period_s);
   r.declare("reconnect_initial_s", p.reconnect_initial_s,
             {.description = "first CAN reopen delay (exponential back-off)",
              .unit = "s",
@@ -228,7 +221,8 @@ MecanumBase::MecanumBase(Node& node, const Params& params)
       params_(params),
       controller_(controllerParams(params)),
       backoff_(backoffParams(params), static_cast<uint64_t>(::getpid())),
-      start_steady_ns_(steadyNs()) {
+      start_steady_ns_(steadyNs()),
+      diagnostics_(node, params.diagnostics_period_s, "scout_mini") {
   if (!params_.candump_file.empty()) {
     candump_stream_.open(params_.candump_file, std::ios::out | std::ios::app);
     if (!candump_stream_) throw ConfigError("candump_file: cannot open " + params_.candump_file);
@@ -261,16 +255,15 @@ MecanumBase::MecanumBase(Node& node, const Params& params)
   odom_pub_ = node.createPublisher(topics::kOdom);
   state_pub_ = node.createPublisher(topics::kBaseState);
   joint_pub_ = node.createPublisher(topics::kJointStates);
-  diag_pub_ = node.createPublisher(topics::kDiagnostics);
   if (params_.publish_tf) tf_ = std::make_unique<tf_ros::TransformBroadcaster>(node);
 
   tryOpen(controlTime());
   node.createTimer(
       std::chrono::duration_cast<Duration>(std::chrono::duration<double>(params_.io_period_s)),
       [this] { tick(); });
-  node.createTimer(std::chrono::duration_cast<Duration>(
-                       std::chrono::duration<double>(params_.diagnostics_period_s)),
-                   [this] { publishDiagnostics(); });
+  diagnostics_.add("CAN " + params_.can_interface,
+                   [this](DiagnosticStatusBuilder& s) { diagnoseBus(s); });
+  diagnostics_.add("base", [this](DiagnosticStatusBuilder& s) { diagnoseBase(s); });
   node_.log().info("{}: cmd_timeout {} s, 0x111 every {} s, odometry from {}",
                    params_.can_interface, params_.controller.cmd_timeout_s,
                    params_.controller.command_period_s, params_.odometry_source);
@@ -298,7 +291,15 @@ base_driver::Time MecanumBase::controlTime() const {
 }
 
 void MecanumBase::onCmdVel(const msg::Twist& twist) {
-  controller_.setCommand(fromMsg(twist), controlTime());
+  const tf_ros::PlanarCommand command = tf_ros::fromMsg(twist);
+  if (!command.twist) {
+    if (commands_rejected_++ == 0 || command.rejection != last_command_rejection_) {
+      node_.log().warn("/cmd_vel rejected: {} (counted on /diagnostics)", command.rejection);
+    }
+    last_command_rejection_ = command.rejection;
+    return;
+  }
+  controller_.setCommand(*command.twist, controlTime());
 }
 
 void MecanumBase::onClearErrors(const msg::BaseClearErrors& request) {
@@ -416,11 +417,13 @@ void MecanumBase::tick() {
   const std::string status = statusText();
   const int64_t t = steadyNs();
   if (cs != last_command_state_ || status != last_status_ || t >= next_state_ns_) {
-    if (status != last_status_) node_.log().info("base: {}", status);
+    const bool changed = status != last_status_;
+    if (changed) node_.log().info("base: {}", status);
     last_command_state_ = cs;
     last_status_ = status;
     next_state_ns_ = t + static_cast<int64_t>(1e9 / params_.state_rate_hz);
     publishState();
+    if (changed) diagnostics_.forceUpdate();  // a state change does not wait for the period
   }
 }
 
@@ -459,95 +462,93 @@ void MecanumBase::publishState() {
       toBaseStateMsg(controller_.state(), can_.has_value(), node_.now(), state_text_));
 }
 
-void MecanumBase::publishDiagnostics() {
-  using L = msg::DiagnosticStatusConstants;
+void MecanumBase::diagnoseBus(DiagnosticStatusBuilder& st) {
+  using L = DiagnosticLevel;
   const int64_t t = steadyNs();
   const double dt = diag_prev_ns_ == 0 ? 0.0 : 1e-9 * static_cast<double>(t - diag_prev_ns_);
   const auto& c = controller_.counters();
   const io::CanCounters cc = can_ ? can_->counters() : io::CanCounters{};
   const auto& s = controller_.state();
-  const auto& w = controller_.wheels();
-  diag_storage_.assign(2, DiagnosticStorage{});
 
-  DiagnosticStorage& bus = diag_storage_[0];
-  bus.name = "mecanum_base: CAN " + params_.can_interface;
-  bus.hardware_id = params_.can_interface;
-  bus.level = !can_ ? L::ERROR : (bus_off_active_ || s.feedback_timeout) ? L::WARN : L::OK;
-  bus.message = !can_                ? "link down: " + link_error_
-                : bus_off_active_    ? "bus-off"
-                : s.feedback_timeout ? "no feedback from the base"
-                                     : "ok";
+  st.hardwareId(params_.can_interface);
+  if (!can_) {
+    st.summary(L::Error, "link down: " + link_error_);
+  } else if (bus_off_active_) {
+    st.summary(L::Warn, "bus-off");
+  } else if (s.feedback_timeout) {
+    st.summary(L::Warn, "no feedback from the base");
+  } else {
+    st.summary(L::Ok, "ok");
+  }
   // A reopened transport restarts its counters: rates are only computed within one link.
   const bool same_link = cc.frames_rx >= diag_prev_can_.frames_rx;
-  bus.values = {
-      {"link", can_ ? "up" : "down"},
-      {"rx_frames_per_s",
-       fixed(same_link ? rate(cc.frames_rx, diag_prev_can_.frames_rx, dt) : 0, 1)},
-      {"tx_frames_per_s",
-       fixed(same_link ? rate(cc.frames_tx, diag_prev_can_.frames_tx, dt) : 0, 1)},
-      {"system_state_hz", fixed(rate(c.rx_system_state, diag_prev_.rx_system_state, dt), 1)},
-      {"motion_state_hz", fixed(rate(c.rx_motion_state, diag_prev_.rx_motion_state, dt), 1)},
-      {"actuator_hs_frames_per_s", fixed(rate(c.rx_actuator_hs, diag_prev_.rx_actuator_hs, dt), 1)},
-      {"motion_commands_per_s", fixed(rate(c.tx_motion, diag_prev_.tx_motion, dt), 1)},
-      {"rx_unknown_id", std::to_string(c.rx_unknown_id)},
-      {"rx_filtered", std::to_string(cc.filtered)},
-      {"rx_bad_length", std::to_string(c.rx_bad_length)},
-      {"rx_malformed_packets", std::to_string(cc.malformed)},
-      {"rx_protocol_v1", std::to_string(c.rx_protocol_v1)},
-      {"rx_host_commands", std::to_string(c.rx_host_commands)},
-      {"error_frames", std::to_string(error_frames_)},
-      {"bus_off", std::to_string(bus_off_)},
-      {"tx_busy", std::to_string(link_.write_failures)},
-      {"link_down", std::to_string(link_.link_down)},
-      {"open_failures", std::to_string(link_.open_failures)},
-      {"commands_rejected", std::to_string(c.commands_rejected)},
-      {"zero_commands", std::to_string(c.zero_commands)},
-      {"clear_requests", std::to_string(clear_.accepted)},
-      {"clear_requests_rejected", std::to_string(clear_.rejected)},
-      {"clear_requests_dropped", std::to_string(clear_.dropped)},
-      {"clear_last_rejected_target",
-       clear_.last_rejected_target ? std::to_string(*clear_.last_rejected_target) : "none"},
-      {"error_clears_sent", std::to_string(c.tx_error_clear)},
-  };
-
-  DiagnosticStorage& base = diag_storage_[1];
-  base.name = "mecanum_base: base";
-  base.hardware_id = "scout_mini";
-  base.level = s.protocol_v1                                        ? L::ERROR
-               : (s.estop || s.remote_control || s.error_bits != 0) ? L::WARN
-                                                                    : L::OK;
-  base.message = statusText();
-  base.values = {
-      {"command_state", base_driver::toString(s.command_state)},
-      {"control_mode",
-       s.control_mode_known ? std::to_string(static_cast<int>(s.control_mode)) : "unknown"},
-      {"vehicle_state", std::to_string(static_cast<int>(s.vehicle_state))},
-      {"error_bits", hex(s.error_bits)},
-      {"battery_voltage_v", fixed(s.battery_voltage_v, 1)},
-      {"battery_soc_pct", s.battery_soc_pct ? std::to_string(*s.battery_soc_pct) : "unknown"},
-      {"battery_temperature_degc", fixed(s.battery_temperature_degc, 1)},
-      {"slip_residual_radps", fixed(s.slip_residual_radps)},
-      {"odometer_left_m", fixed(s.odometer_left_m)},
-      {"odometer_right_m", fixed(s.odometer_right_m)},
-  };
-  static constexpr std::array<std::string_view, 4> kWheel{"fl", "fr", "rl", "rr"};
-  for (std::size_t i = 0; i < 4; ++i) {
-    const std::string k(kWheel[i]);
-    base.values.emplace_back(k + "_driver_temp_degc", fixed(w.driver_temp_degc[i], 0));
-    base.values.emplace_back(k + "_motor_temp_degc", fixed(w.motor_temp_degc[i], 0));
-    base.values.emplace_back(k + "_driver_state", hex(w.driver_state[i]));
-  }
-
-  diag_status_.clear();
-  for (auto& d : diag_storage_)
-    diag_status_.push_back(toDiagnosticStatus(d));
-  msg::DiagnosticArray arr{};
-  arr.header.stamp = node_.now();
-  dds::borrow(arr.status, diag_status_);
-  diag_pub_->publish(arr);
+  st.add("link", can_ ? "up" : "down");
+  st.add("rx_frames_per_s", same_link ? rate(cc.frames_rx, diag_prev_can_.frames_rx, dt) : 0.0, 1);
+  st.add("tx_frames_per_s", same_link ? rate(cc.frames_tx, diag_prev_can_.frames_tx, dt) : 0.0, 1);
+  st.add("system_state_hz", rate(c.rx_system_state, diag_prev_.rx_system_state, dt), 1);
+  st.add("motion_state_hz", rate(c.rx_motion_state, diag_prev_.rx_motion_state, dt), 1);
+  st.add("actuator_hs_frames_per_s", rate(c.rx_actuator_hs, diag_prev_.rx_actuator_hs, dt), 1);
+  st.add("motion_commands_per_s", rate(c.tx_motion, diag_prev_.tx_motion, dt), 1);
+  st.add("rx_unknown_id", c.rx_unknown_id);
+  st.add("rx_filtered", cc.filtered);
+  st.add("rx_bad_length", c.rx_bad_length);
+  st.add("rx_malformed_packets", cc.malformed);
+  st.add("rx_protocol_v1", c.rx_protocol_v1);
+  st.add("rx_host_commands", c.rx_host_commands);
+  st.add("error_frames", error_frames_);
+  st.add("bus_off", bus_off_);
+  st.add("tx_busy", link_.write_failures);
+  st.add("link_down", link_.link_down);
+  st.add("open_failures", link_.open_failures);
+  st.add("commands_rejected", c.commands_rejected + commands_rejected_);
+  st.add("last_command_rejection",
+         last_command_rejection_.empty() ? "none" : last_command_rejection_);
+  st.add("zero_commands", c.zero_commands);
+  st.add("clear_requests", clear_.accepted);
+  st.add("clear_requests_rejected", clear_.rejected);
+  st.add("clear_requests_dropped", clear_.dropped);
+  st.add("clear_last_rejected_target", clear_.last_rejected_target
+                                           ? std::to_string(*clear_.last_rejected_target)
+                                           : std::string("none"));
+  st.add("error_clears_sent", c.tx_error_clear);
   diag_prev_ = c;
   diag_prev_can_ = cc;
   diag_prev_ns_ = t;
+}
+
+void MecanumBase::diagnoseBase(DiagnosticStatusBuilder& st) {
+  using L = DiagnosticLevel;
+  const auto& s = controller_.state();
+  const auto& w = controller_.wheels();
+  st.summary(s.protocol_v1                                        ? L::Error
+             : (s.estop || s.remote_control || s.error_bits != 0) ? L::Warn
+                                                                  : L::Ok,
+             statusText());
+  st.add("command_state", base_driver::toString(s.command_state));
+  if (s.control_mode_known) {
+    st.add("control_mode", static_cast<int>(s.control_mode));
+  } else {
+    st.add("control_mode", "unknown");
+  }
+  st.add("vehicle_state", static_cast<int>(s.vehicle_state));
+  st.add("error_bits", hex(s.error_bits));
+  st.add("battery_voltage_v", s.battery_voltage_v, 1);
+  if (s.battery_soc_pct) {
+    st.add("battery_soc_pct", *s.battery_soc_pct);
+  } else {
+    st.add("battery_soc_pct", "unknown");
+  }
+  st.add("battery_temperature_degc", s.battery_temperature_degc, 1);
+  st.add("slip_residual_radps", s.slip_residual_radps);
+  st.add("odometer_left_m", s.odometer_left_m);
+  st.add("odometer_right_m", s.odometer_right_m);
+  static constexpr std::array<std::string_view, 4> kWheel{"fl", "fr", "rl", "rr"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::string k(kWheel[i]);
+    st.add(k + "_driver_temp_degc", w.driver_temp_degc[i], 0);
+    st.add(k + "_motor_temp_degc", w.motor_temp_degc[i], 0);
+    st.add(k + "_driver_state", hex(w.driver_state[i]));
+  }
 }
 
 }  // namespace amr::mecanum_base

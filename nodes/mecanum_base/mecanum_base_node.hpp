@@ -16,6 +16,7 @@
 #include "amr/io/can_transport.hpp"
 #include "amr/io/candump.hpp"
 #include "amr/params/registry.hpp"
+#include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/tf_ros/transform_broadcaster.hpp"
 #include "conversions.hpp"
@@ -80,7 +81,8 @@ class MecanumBase {
   void trace(const can_frame& frame);
   void publishOutputs();
   void publishState();
-  void publishDiagnostics();
+  void diagnoseBus(DiagnosticStatusBuilder& status);
+  void diagnoseBase(DiagnosticStatusBuilder& status);
   std::string statusText() const;
 
   Node& node_;
@@ -94,6 +96,9 @@ class MecanumBase {
   // Accepted /base/clear_errors requests not yet sent: one 0x441 per request, one per tick.
   std::deque<protocols::agilex::FaultClear> pending_clears_;
   ClearRequestCounters clear_;
+  // /cmd_vel twists refused for NaN or inf (tf_ros::fromMsg), before the controller sees them.
+  uint64_t commands_rejected_ = 0;
+  std::string last_command_rejection_;
   uint64_t bus_off_ = 0;
   uint64_t error_frames_ = 0;
   bool bus_off_active_ = false;
@@ -113,16 +118,14 @@ class MecanumBase {
   OdometryStorage odom_storage_;
   JointStateStorage joint_storage_;
   std::string state_text_;
-  std::vector<DiagnosticStorage> diag_storage_;
-  std::vector<msg::DiagnosticStatus> diag_status_;
 
   std::shared_ptr<dds::Subscription<msg::Twist>> cmd_sub_;
   std::shared_ptr<dds::Subscription<msg::BaseClearErrors>> clear_sub_;
   std::shared_ptr<dds::Publisher<msg::Odometry>> odom_pub_;
   std::shared_ptr<dds::Publisher<msg::BaseState>> state_pub_;
   std::shared_ptr<dds::Publisher<msg::JointState>> joint_pub_;
-  std::shared_ptr<dds::Publisher<msg::DiagnosticArray>> diag_pub_;
   std::unique_ptr<tf_ros::TransformBroadcaster> tf_;
+  DiagnosticsUpdater diagnostics_;
 };
 
 }  // namespace amr::mecanum_base

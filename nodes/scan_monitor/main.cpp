@@ -1,11 +1,13 @@
 // amr_scan_monitor: watches a scan topic and reports its rate, nearest return and staleness on
-// /diagnostics, once per second. A stale or silent scan is a status value, not an error.
+// /diagnostics, once per diagnostics_period_s. A stale or silent scan is a status value, not an
+// error.
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "amr/dds/sequence.hpp"
+#include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/run_node.hpp"
 
 namespace {
@@ -15,6 +17,7 @@ class ScanMonitor {
   struct Params {
     std::string scan_topic = "scan_front";
     double stale_after_s = 0.5;
+    double diagnostics_period_s = amr::kDefaultDiagnosticsPeriodS;
     std::vector<std::string> validate() const { return {}; }
   };
 
@@ -25,15 +28,17 @@ class ScanMonitor {
                .unit = "s",
                .min = 0.05,
                .max = 60.0});
+    amr::declareDiagnosticsPeriod(r, p.diagnostics_period_s);
   }
 
-  ScanMonitor(amr::Node& node, const Params& p) : node_(node), p_(p) {
+  ScanMonitor(amr::Node& node, const Params& p)
+      : node_(node), p_(p), diagnostics_(node, p.diagnostics_period_s, "scan_monitor") {
     name_ = node.resolveTopic(p.scan_topic);
     sub_ = node.createSubscription<amr::msg::LaserScan>(
         p.scan_topic, amr::topics::kScanFront.qos.reader,
         [this](const amr::msg::LaserScan& s, const amr::dds::SampleInfo&) { onScan(s); });
-    diag_pub_ = node.createPublisher(amr::topics::kDiagnostics);
-    node.createTimer(std::chrono::seconds(1), [this] { report(); });
+    // Status "<node>: /scan_front".
+    diagnostics_.add(name_, [this](amr::DiagnosticStatusBuilder& s) { report(s); });
   }
 
  private:
@@ -47,34 +52,24 @@ class ScanMonitor {
     }
   }
 
-  void report() {
+  void report(amr::DiagnosticStatusBuilder& st) {
     const double age_s =
         last_ns_ == 0 ? INFINITY : 1e-9 * static_cast<double>(node_.nowNs() - last_ns_);
     const bool stale = age_s > p_.stale_after_s;
-    const std::string rate = std::to_string(window_count_);
-    const std::string nearest = std::isfinite(nearest_m_) ? std::to_string(nearest_m_) : "none";
-    std::string hw = "scan_monitor";
-    std::string name = "scan " + name_;
-    std::string message = stale ? "no recent scan" : "ok";
-    std::string k_rate = "rate_hz", k_near = "nearest_m";
-    amr::msg::KeyValue kv[2]{};
-    amr::dds::borrow(kv[0].key, k_rate);
-    amr::dds::borrow(kv[0].value, rate);
-    amr::dds::borrow(kv[1].key, k_near);
-    amr::dds::borrow(kv[1].value, nearest);
-    amr::msg::DiagnosticStatus st{};
-    st.level = stale ? amr::msg::DiagnosticStatusConstants::STALE
-                     : amr::msg::DiagnosticStatusConstants::OK;
-    amr::dds::borrow(st.name, name);
-    amr::dds::borrow(st.message, message);
-    amr::dds::borrow(st.hardware_id, hw);
-    amr::dds::borrow(st.values, kv, 2);
-    amr::msg::DiagnosticArray arr{};
-    arr.header.stamp = node_.now();
-    amr::dds::borrow(arr.status, &st, 1);
-    diag_pub_->publish(arr);
-    node_.log().info("{}: {} scans/s, nearest {} m{}", name_, window_count_, nearest,
-                     stale ? " (STALE)" : "");
+    const double rate_hz = static_cast<double>(window_count_) / p_.diagnostics_period_s;
+    if (stale) {
+      st.summary(amr::DiagnosticLevel::Stale, "no recent scan");
+    } else {
+      st.summary(amr::DiagnosticLevel::Ok, "ok");
+    }
+    st.add("rate_hz", rate_hz);
+    if (std::isfinite(nearest_m_)) {
+      st.add("nearest_m", nearest_m_);
+    } else {
+      st.add("nearest_m", "none");
+    }
+    node_.log().info("{}: {} scans/s, nearest {} m{}", name_, amr::formatDiagnosticValue(rate_hz),
+                     *st.find("nearest_m"), stale ? " (STALE)" : "");
     window_count_ = 0;
   }
 
@@ -85,7 +80,7 @@ class ScanMonitor {
   int64_t last_ns_ = 0;
   float nearest_m_ = INFINITY;
   std::shared_ptr<amr::dds::Subscription<amr::msg::LaserScan>> sub_;
-  std::shared_ptr<amr::dds::Publisher<amr::msg::DiagnosticArray>> diag_pub_;
+  amr::DiagnosticsUpdater diagnostics_;
 };
 
 }  // namespace

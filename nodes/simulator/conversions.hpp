@@ -24,10 +24,7 @@ namespace amr::simulator {
 // The simulation library stores 3x3 covariances row-major in std::array<double, 9>.
 using RowMajor3 = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
 
-/// /cmd_vel: the planar part of the twist (body frame). z, roll and pitch rates are ignored.
-inline geometry::Twist2 fromMsg(const msg::Twist& twist) {
-  return {twist.linear.x, twist.linear.y, twist.angular.z};
-}
+// /cmd_vel: tf_ros::fromMsg(const msg::Twist&), shared with the base (NaN/inf rejected).
 
 inline msg::Pose toPoseMsg(const geometry::Pose2& pose, double z_m = 0.0) {
   msg::Pose out{};

@@ -24,7 +24,9 @@ constexpr int kMaxStepsPerTick = 20;
 // run slows down instead of bursting to catch up).
 constexpr std::chrono::milliseconds kMaxLag = 100ms;
 constexpr std::chrono::milliseconds kMinTickPeriod = 1ms;
-constexpr Duration kDiagnosticsPeriod = 1s;
+// A real-time factor measured over less wall time than this (a forced /diagnostics update right
+// after a periodic one) is too noisy: the previous measurement is kept.
+constexpr double kMinRateWindowS = 0.2;
 constexpr Duration kProgressPeriod = 5s;
 
 void declareWorld(params::Registry& r, simulation::WorldParams& w) {
@@ -274,6 +276,7 @@ void Simulator::declareParams(params::Registry& r, Params& p) {
   r.declare("base_frame_id", p.base_frame_id, {.description = "robot frame of /odom and truth"});
   r.declare("use_sim_time", p.use_sim_time,
             {.description = "must stay false: the simulator publishes /clock"});
+  declareDiagnosticsPeriod(r, p.diagnostics_period_s);
   declareWorld(r, p.world);
 }
 
@@ -284,7 +287,8 @@ Simulator::Simulator(Node& node, const Params& params)
       dt_ns_(periodNs(params.step_hz)),
       clock_offset_ns_(std::llround(params.clock_start_s * 1e9)),
       truth_period_ns_(periodNs(params.ground_truth_rate_hz)),
-      obstacles_period_ns_(periodNs(params.obstacles_rate_hz)) {
+      obstacles_period_ns_(periodNs(params.obstacles_rate_hz)),
+      diagnostics_(node, params.diagnostics_period_s, "simulation") {
   scan_pubs_[0] = node.createPublisher(topics::kScanFront);
   scan_pubs_[1] = node.createPublisher(topics::kScanRear);
   depth_pubs_[0] = node.createPublisher(topics::kDepthFront);
@@ -298,19 +302,17 @@ Simulator::Simulator(Node& node, const Params& params)
   truth_pub_ = node.createPublisher(topics::kSimGroundTruth);
   obstacles_pub_ = node.createPublisher(topics::kSimObstacles);
   events_pub_ = node.createPublisher(topics::kSimEvents);
-  diag_pub_ = node.createPublisher(topics::kDiagnostics);
   if (params_.publish_odom_tf)
     tf_broadcaster_ = std::make_unique<tf_ros::TransformBroadcaster>(node);
-  cmd_sub_ =
-      node.createSubscription(topics::kCmdVel, [this](const msg::Twist& t, const dds::SampleInfo&) {
-        ++counters_.commands;
-        world_.setCommand(fromMsg(t));
-      });
+  cmd_sub_ = node.createSubscription(
+      topics::kCmdVel, [this](const msg::Twist& t, const dds::SampleInfo&) { onCmdVel(t); });
+  // Status "<node>: simulation", stamped in sim time like everything the simulator publishes.
+  diagnostics_.setStampClock([this] { return stamp(world_.timeNs()); });
+  diagnostics_.add("simulation", [this](DiagnosticStatusBuilder& s) { diagnose(s); });
 
   const auto tick = std::max<Duration>(
       kMinTickPeriod, Duration(std::llround(static_cast<double>(dt_ns_) / params_.rate)));
   node.createTimer(tick, [this] { onTick(); });
-  node.createTimer(kDiagnosticsPeriod, [this] { publishDiagnostics(); });
   node.createTimer(kProgressPeriod, [this] { logProgress(); });
 
   const simulation::ScenarioSpec& s = world_.scenario();
@@ -322,6 +324,28 @@ Simulator::Simulator(Node& node, const Params& params)
   // Time 0 is published at once so use_sim_time nodes start from the scenario start.
   if (clock_pub_) clock_pub_->publish(toClockMsg(stamp(world_.timeNs())));
   publishTruth(world_.timeNs());
+}
+
+void Simulator::onCmdVel(const msg::Twist& twist) {
+  ++counters_.commands;
+  const tf_ros::PlanarCommand command = tf_ros::fromMsg(twist);
+  if (!command.twist) {
+    ++counters_.rejected_commands;
+    const bool changed = !last_command_rejected_ || command.rejection != last_command_rejection_;
+    last_command_rejected_ = true;
+    last_command_rejection_ = command.rejection;
+    if (changed) {
+      node_.log().warn("/cmd_vel rejected: {} (the robot keeps its last valid command)",
+                       command.rejection);
+      diagnostics_.forceUpdate();
+    }
+    return;
+  }
+  world_.setCommand(*command.twist);
+  if (last_command_rejected_) {
+    last_command_rejected_ = false;
+    diagnostics_.forceUpdate();
+  }
 }
 
 void Simulator::onTick() {
@@ -429,53 +453,37 @@ void Simulator::publishTruth(std::int64_t now_ns) {
   }
 }
 
-void Simulator::publishDiagnostics() {
+void Simulator::diagnose(DiagnosticStatusBuilder& st) {
   const auto now = std::chrono::steady_clock::now();
   const std::int64_t sim_ns = world_.timeNs();
   if (anchored_) {
     const double wall_s = std::chrono::duration<double>(now - window_wall_).count();
-    if (wall_s > 0.0) {
+    if (wall_s >= kMinRateWindowS) {
       measured_rate_ = 1e-9 * static_cast<double>(sim_ns - window_sim_ns_) / wall_s;
+      rate_known_ = true;
+      window_wall_ = now;
+      window_sim_ns_ = sim_ns;
     }
-    window_wall_ = now;
-    window_sim_ns_ = sim_ns;
   }
-  const simulation::RobotTruth truth = world_.truth();
-  // Behind by more than 10 %: the CPU does not keep up with the requested rate.
-  const bool slow = anchored_ && measured_rate_ < 0.9 * params_.rate;
-  const std::string name = "simulator";
-  const std::string hw = "simulation";
-  const std::string message =
-      slow ? "slower than the requested rate" : (truth.in_collision ? "in collision" : "ok");
-  const std::vector<std::pair<std::string, std::string>> values = {
-      {"scenario", world_.scenario().name},
-      {"sim_time_s", std::to_string(1e-9 * static_cast<double>(sim_ns))},
-      {"rate_requested", std::to_string(params_.rate)},
-      {"rate_measured", std::to_string(measured_rate_)},
-      {"steps", std::to_string(counters_.steps)},
-      {"overruns", std::to_string(counters_.overruns)},
-      {"commands", std::to_string(counters_.commands)},
-      {"rejected_commands", std::to_string(world_.rejectedCommands())},
-      {"collisions", std::to_string(counters_.collisions)},
-      {"goals_reached", std::to_string(counters_.goals_reached)},
-      {"in_collision", truth.in_collision ? "true" : "false"},
-  };
-  std::vector<msg::KeyValue> kv(values.size());
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    dds::borrow(kv[i].key, values[i].first);
-    dds::borrow(kv[i].value, values[i].second);
+  // No ground truth here (collisions, goals, contact): that is /sim/*, which navigation nodes
+  // never read. Behind by more than 10 %: the CPU does not keep up with the requested rate.
+  st.summary(DiagnosticLevel::Ok, "ok");
+  if (rate_known_ && measured_rate_ < 0.9 * params_.rate) {
+    st.mergeSummary(DiagnosticLevel::Warn, "slower than the requested rate");
   }
-  msg::DiagnosticStatus status{};
-  status.level = (slow || truth.in_collision) ? msg::DiagnosticStatusConstants::WARN
-                                              : msg::DiagnosticStatusConstants::OK;
-  dds::borrow(status.name, name);
-  dds::borrow(status.message, message);
-  dds::borrow(status.hardware_id, hw);
-  dds::borrow(status.values, kv);
-  msg::DiagnosticArray array{};
-  array.header.stamp = toTimeMsg(stamp(sim_ns));
-  dds::borrow(array.status, &status, 1);
-  diag_pub_->publish(array);
+  if (last_command_rejected_) {
+    st.mergeSummary(DiagnosticLevel::Warn, "/cmd_vel rejected: " + last_command_rejection_);
+  }
+  st.add("scenario", world_.scenario().name);
+  st.add("sim_time_s", 1e-9 * static_cast<double>(sim_ns));
+  st.add("rate_requested", params_.rate);
+  st.add("rate_measured", measured_rate_);
+  st.add("steps", counters_.steps);
+  st.add("overruns", counters_.overruns);
+  st.add("commands", counters_.commands);
+  st.add("rejected_commands", counters_.rejected_commands + world_.rejectedCommands());
+  st.add("last_command_rejection",
+         last_command_rejection_.empty() ? "none" : last_command_rejection_);
 }
 
 void Simulator::logProgress() {

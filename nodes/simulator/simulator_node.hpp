@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "amr/params/registry.hpp"
+#include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/simulation/world.hpp"
 #include "amr/tf_ros/transform_broadcaster.hpp"
@@ -22,10 +23,12 @@ namespace amr::simulator {
 
 struct Counters {
   std::uint64_t steps = 0;
-  std::uint64_t commands = 0;       // /cmd_vel messages received
-  std::uint64_t overruns = 0;       // times the CPU fell > kMaxLag behind and time was let slip
-  std::uint64_t collisions = 0;     // collision events
-  std::uint64_t goals_reached = 0;  // goal events
+  std::uint64_t commands = 0;           // /cmd_vel messages received
+  std::uint64_t rejected_commands = 0;  // of which NaN or inf (tf_ros::fromMsg): not applied
+  std::uint64_t overruns = 0;           // times the CPU fell > kMaxLag behind and time was let slip
+  // Ground truth: logged and on /sim/events (one event each), never on /diagnostics.
+  std::uint64_t collisions = 0;
+  std::uint64_t goals_reached = 0;
   std::uint64_t scans = 0;
   std::uint64_t images = 0;
 };
@@ -48,6 +51,7 @@ class Simulator {
     std::string odom_frame_id = "odom";
     std::string base_frame_id = "base_footprint";
     bool use_sim_time = false;  // must stay false: the simulator is the clock
+    double diagnostics_period_s = kDefaultDiagnosticsPeriodS;  // wall clock
     simulation::WorldParams world;
 
     std::vector<std::string> validate() const;
@@ -65,7 +69,8 @@ class Simulator {
   void stepOnce();
   void publishSensors();
   void publishTruth(std::int64_t now_ns);
-  void publishDiagnostics();
+  void onCmdVel(const msg::Twist& twist);
+  void diagnose(DiagnosticStatusBuilder& status);
   void logProgress();
   std::int64_t stamp(std::int64_t sim_ns) const { return sim_ns + clock_offset_ns_; }
 
@@ -88,6 +93,10 @@ class Simulator {
   std::chrono::steady_clock::time_point window_wall_;
   std::int64_t window_sim_ns_ = 0;
   double measured_rate_ = 0.0;
+  bool rate_known_ = false;  // one window measured
+  // The last /cmd_vel was rejected (WARN until a valid one comes), and why.
+  bool last_command_rejected_ = false;
+  std::string last_command_rejection_;
 
   std::shared_ptr<dds::Publisher<msg::LaserScan>> scan_pubs_[2];
   std::shared_ptr<dds::Publisher<msg::Image>> depth_pubs_[2];
@@ -99,7 +108,6 @@ class Simulator {
   std::shared_ptr<dds::Publisher<msg::Odometry>> truth_pub_;
   std::shared_ptr<dds::Publisher<msg::SimObstacleArray>> obstacles_pub_;
   std::shared_ptr<dds::Publisher<msg::SimEvent>> events_pub_;
-  std::shared_ptr<dds::Publisher<msg::DiagnosticArray>> diag_pub_;
   std::unique_ptr<tf_ros::TransformBroadcaster> tf_broadcaster_;
   std::shared_ptr<dds::Subscription<msg::Twist>> cmd_sub_;
 
@@ -110,6 +118,7 @@ class Simulator {
   ObstacleArrayMessage obstacles_msg_;
   std::vector<simulation::ObstacleTruth> obstacles_;
   Counters counters_;
+  DiagnosticsUpdater diagnostics_;
 };
 
 // Rewrites the simulator's own `--rate X` / `--rate=X` flag into `--param rate:=X` so the

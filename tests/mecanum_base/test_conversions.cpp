@@ -107,29 +107,6 @@ TEST(MecanumBaseConversions, BaseStateCarriesWhyTheCommandIsZero) {
   EXPECT_FALSE(msg.can_link_up);
 }
 
-TEST(MecanumBaseConversions, CmdVelAndDiagnostics) {
-  amr::msg::Twist t{};
-  t.linear.x = 0.15;
-  t.linear.y = 0.2;
-  t.angular.z = 0.3;
-  t.linear.z = 5.0;  // ignored: planar base
-  const auto twist = fromMsg(t);
-  EXPECT_EQ(twist.vx, 0.15);
-  EXPECT_EQ(twist.vy, 0.2);
-  EXPECT_EQ(twist.wz, 0.3);
-
-  DiagnosticStorage d;
-  d.level = amr::msg::DiagnosticStatusConstants::WARN;
-  d.name = "n";
-  d.message = "m";
-  d.values = {{"a", "1"}, {"b", "2"}};
-  const auto st = toDiagnosticStatus(d);
-  EXPECT_EQ(st.level, amr::msg::DiagnosticStatusConstants::WARN);
-  ASSERT_EQ(st.values._length, 2U);
-  EXPECT_EQ(std::string(st.values._buffer[1].key), "b");
-  EXPECT_EQ(std::string(st.values._buffer[1].value), "2");
-}
-
 TEST(MecanumBaseConversions, ClearErrorsTargetsMapToThe0x441CodesAndOthersAreRejected) {
   using CE = amr::msg::BaseClearErrorsConstants;
   using amr::protocols::agilex::FaultClear;

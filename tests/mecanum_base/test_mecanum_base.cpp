@@ -103,7 +103,8 @@ struct Observer {
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
           for (const auto& st : amr::dds::view(a.status)) {
             const std::string status_name(amr::dds::view(st.name));
-            if (status_name.find("mecanum_base: CAN") == std::string::npos) continue;
+            // "<node name>: CAN <interface>" (the node's name is unique per test)
+            if (status_name.find(": CAN ") == std::string::npos) continue;
             can_diag.clear();
             for (const auto& kv : amr::dds::view(st.values))
               can_diag[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));

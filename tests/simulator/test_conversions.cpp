@@ -21,19 +21,6 @@ double yawOf(const amr::msg::Quaternion& q) {
   return amr::geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
 }
 
-TEST(SimulatorConversions, CmdVelKeepsThePlanarTwist) {
-  amr::msg::Twist t{};
-  t.linear.x = 0.4;
-  t.linear.y = -0.2;
-  t.linear.z = 9.0;
-  t.angular.x = 3.0;
-  t.angular.z = 0.7;
-  const amr::geometry::Twist2 out = conv::fromMsg(t);
-  EXPECT_DOUBLE_EQ(out.vx, 0.4);
-  EXPECT_DOUBLE_EQ(out.vy, -0.2);
-  EXPECT_DOUBLE_EQ(out.wz, 0.7);
-}
-
 TEST(SimulatorConversions, LaserScanCopiesGeometryAndBorrowsRanges) {
   sim::LaserScanData scan;
   scan.frame_id = "lidar_front";

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -222,6 +223,112 @@ TEST(SimulatorNode, DrivingIntoAWallGivesTheGoalThenOneCollision) {
   EXPECT_EQ(goals, 1) << sim.output();
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events.front().first, amr::msg::SimEventConstants::GOAL_REACHED);
+}
+
+// The simulator's own /diagnostics status, by key.
+struct SimDiagnostics {
+  struct Status {
+    std::uint8_t level = 255;
+    std::string message;
+    std::string hardware_id;
+    std::map<std::string, std::string> values;
+  };
+  std::vector<Status> received;
+  std::shared_ptr<amr::dds::Subscription<amr::msg::DiagnosticArray>> sub;
+  explicit SimDiagnostics(amr::Node& node) {
+    sub = node.createSubscription(
+        amr::topics::kDiagnostics,
+        [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
+          for (const auto& st : amr::dds::view(a.status)) {
+            // "<node name>: <task>", as diagnostic_updater names statuses.
+            if (amr::dds::view(st.name) != "simulator: simulation") continue;
+            Status c;
+            c.level = st.level;
+            c.message = std::string(amr::dds::view(st.message));
+            c.hardware_id = std::string(amr::dds::view(st.hardware_id));
+            for (const auto& kv : amr::dds::view(st.values))
+              c.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
+            received.push_back(std::move(c));
+          }
+        });
+  }
+  std::string latest(const std::string& key) const {
+    if (received.empty()) return "";
+    const auto it = received.back().values.find(key);
+    return it == received.back().values.end() ? "" : it->second;
+  }
+};
+
+// Acceptance (issue 9): a command reader that is not the base rejects NaN and inf, counts the
+// rejection and says it on /diagnostics, and a valid command after them still drives.
+TEST(SimulatorNode, NaNAndInfCmdVelAreRejectedCountedOnDiagnosticsAndAValidOneStillDrives) {
+  auto node = makeNode("reject_probe");
+  TruthWatch truth(*node, amr::topics::kSimGroundTruth);
+  ClockWatch clock(*node);
+  SimDiagnostics diag(*node);
+  auto pub = node->createPublisher(amr::topics::kCmdVel);
+  ChildProcess sim(simulator(), simArgs({"--rate", "2", "--param", "diagnostics_period_s:=0.2"}));
+  ASSERT_TRUE(spinUntil(
+      *node, [&] { return truth.received && !diag.received.empty(); }, 10s))
+      << sim.output();
+  ASSERT_TRUE(pub->waitForMatched(1, 5s));
+  EXPECT_EQ(diag.latest("rejected_commands"), "0");
+  EXPECT_EQ(diag.latest("last_command_rejection"), "none");
+  EXPECT_EQ(diag.received.back().hardware_id, "simulation");
+  // Ground truth is on /sim/*, never on /diagnostics.
+  for (const char* truth_key : {"collisions", "goals_reached", "in_collision"})
+    EXPECT_EQ(diag.received.back().values.count(truth_key), 0U) << truth_key;
+  const double x0 = truth.x;
+  const double y0 = truth.y;
+
+  // One at a time: the reader keeps the last command only, so a second one sent at once could
+  // replace the first before the simulator reads it.
+  amr::msg::Twist nan_twist{};
+  nan_twist.linear.x = std::numeric_limits<double>::quiet_NaN();
+  pub->publish(nan_twist);
+  ASSERT_TRUE(spinUntil(
+      *node, [&] { return diag.latest("rejected_commands") == "1"; }, 5s))
+      << sim.output();
+  EXPECT_EQ(diag.received.back().level, amr::msg::DiagnosticStatusConstants::WARN);
+  EXPECT_EQ(diag.received.back().message, "/cmd_vel rejected: linear.x is NaN");
+  amr::msg::Twist inf_twist{};
+  inf_twist.linear.x = std::numeric_limits<double>::infinity();
+  pub->publish(inf_twist);
+  ASSERT_TRUE(spinUntil(
+      *node, [&] { return diag.latest("rejected_commands") == "2"; }, 5s))
+      << sim.output();
+  EXPECT_EQ(diag.latest("last_command_rejection"), "linear.x is +inf");
+  EXPECT_EQ(diag.received.back().level, amr::msg::DiagnosticStatusConstants::WARN);
+  EXPECT_EQ(diag.latest("commands"), "2");
+
+  // The robot did not move (a NaN or inf that reached the world would make its pose NaN or fly).
+  const std::int64_t t_rejected = clock.latest_ns;
+  ASSERT_TRUE(spinUntil(
+      *node, [&] { return clock.latest_ns - t_rejected > 500'000'000; }, 5s));
+  EXPECT_NEAR(truth.x, x0, 1e-9);
+  EXPECT_NEAR(truth.y, y0, 1e-9);
+
+  // A valid command afterwards drives: 0.4 m/s for 1.5 s of sim time.
+  const std::int64_t t0 = clock.latest_ns;
+  auto last_send = Clock::now() - 1s;
+  spinUntil(
+      *node, [&] { return clock.latest_ns - t0 > 1'500'000'000; }, 10s,
+      [&] {
+        if (Clock::now() - last_send > 20ms) {
+          amr::msg::Twist t{};
+          t.linear.x = 0.4;
+          pub->publish(t);
+          last_send = Clock::now();
+        }
+      });
+  spinFor(*node, 300ms);
+  EXPECT_GT(truth.x - x0, 0.3) << sim.output();
+  EXPECT_NEAR(truth.y, y0, 0.05);
+  // Back to OK; the count and the last reason stay.
+  EXPECT_EQ(diag.received.back().level, amr::msg::DiagnosticStatusConstants::OK)
+      << diag.received.back().message;
+  EXPECT_EQ(diag.latest("rejected_commands"), "2");
+  EXPECT_EQ(diag.latest("last_command_rejection"), "linear.x is +inf");
 }
 
 TEST(SimulatorNode, AmrTopicHzMeasuresScanFront) {
