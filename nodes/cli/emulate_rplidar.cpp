@@ -7,6 +7,7 @@
 #include <poll.h>
 #include <pty.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -24,6 +25,7 @@
 #include <string>
 
 #include "amr/protocols/rplidar_emulator.hpp"
+#include "cli_validate.hpp"
 #include "emulate.hpp"
 
 namespace amr::cli {
@@ -64,6 +66,24 @@ using Clock = std::chrono::steady_clock;
 // reads EIO while no client is connected.
 class PtyLink {
  public:
+  // `path` may be replaced: it does not exist, or it is a symlink to a pseudo-terminal (what an
+  // emulator, perhaps an earlier one that was killed, made). Anything else is a user's file.
+  static bool replaceable(const std::string& path) {
+    struct stat st {};
+    if (::lstat(path.c_str(), &st) < 0) return errno == ENOENT;
+    if (S_ISLNK(st.st_mode) && readLink(path).rfind("/dev/pts/", 0) == 0) return true;
+    std::fprintf(stderr,
+                 "amr emulate rplidar: %s exists and is not an emulator's pty link; refusing to "
+                 "replace it\n",
+                 path.c_str());
+    return false;
+  }
+  static std::string readLink(const std::string& path) {
+    std::array<char, 256> target{};
+    const ssize_t n = ::readlink(path.c_str(), target.data(), target.size() - 1);
+    return n > 0 ? std::string(target.data(), static_cast<std::size_t>(n)) : std::string();
+  }
+
   static std::optional<PtyLink> create(const std::string& link) {
     int master = -1;
     int slave = -1;
@@ -79,6 +99,11 @@ class PtyLink {
     }
     (void)::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
     const std::string tmp = link + ".tmp";
+    if (!replaceable(tmp) || !replaceable(link)) {
+      ::close(master);
+      ::close(slave);
+      return std::nullopt;
+    }
     (void)::unlink(tmp.c_str());
     if (::symlink(name.data(), tmp.c_str()) < 0 || ::rename(tmp.c_str(), link.c_str()) < 0) {
       std::fprintf(stderr, "symlink %s -> %s: %s\n", link.c_str(), name.data(),
@@ -99,7 +124,8 @@ class PtyLink {
   PtyLink& operator=(const PtyLink&) = delete;
   ~PtyLink() {
     if (master_ < 0) return;
-    (void)::unlink(link_.c_str());
+    // Only while it is still our link: someone may have put their own file there meanwhile.
+    if (readLink(link_) == name_) (void)::unlink(link_.c_str());
     ::close(master_);
     ::close(slave_);
   }
@@ -185,6 +211,7 @@ int runRplidar(const RplidarOptions& o) {
     std::cerr << "amr emulate rplidar: " << e.what() << "\n";
     return 2;
   }
+  if (!PtyLink::replaceable(o.link)) return 2;
   auto link = PtyLink::create(o.link);
   if (!link) return 1;
   std::printf(
@@ -277,31 +304,48 @@ EmulatorCommand addEmulateRplidar(CLI::App& emulate) {
       "rplidar", "emulate an RPLIDAR A1 on a pseudo-terminal symlinked to --link");
   app->add_option("--link", options->link, "symlink to the pty slave (amr_rplidar device)")
       ->required();
-  app->add_option("--duration", options->duration_s, "exit after this many seconds (0: never)");
-  app->add_option("--room-length", options->room_length_m, "room size along x (m)");
-  app->add_option("--room-width", options->room_width_m, "room size along y (m)");
-  app->add_option("--sensor-x", options->sensor_x_m, "sensor x in the room, centre = 0 (m)");
-  app->add_option("--sensor-y", options->sensor_y_m, "sensor y in the room, centre = 0 (m)");
-  app->add_option("--scan-rate", options->scan_rate_hz, "revolutions per second");
-  app->add_option("--sample-rate", options->sample_rate_hz, "samples per second");
+  app->add_option("--duration", options->duration_s, "exit after this many seconds (0: never)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--room-length", options->room_length_m, "room size along x (m)")
+      ->check(amr::cli::numberIn(0.1, 100.0));
+  app->add_option("--room-width", options->room_width_m, "room size along y (m)")
+      ->check(amr::cli::numberIn(0.1, 100.0));
+  app->add_option("--sensor-x", options->sensor_x_m, "sensor x in the room, centre = 0 (m)")
+      ->check(amr::cli::numberIn(-50.0, 50.0));
+  app->add_option("--sensor-y", options->sensor_y_m, "sensor y in the room, centre = 0 (m)")
+      ->check(amr::cli::numberIn(-50.0, 50.0));
+  app->add_option("--scan-rate", options->scan_rate_hz, "revolutions per second")
+      ->check(amr::cli::numberIn(0.5, 20.0));
+  app->add_option("--sample-rate", options->sample_rate_hz, "samples per second")
+      ->check(amr::cli::numberIn(100.0, 20000.0));
   app->add_option("--garbage-percent", options->garbage_percent,
-                  "share of injected random bytes in the stream (%)");
+                  "share of injected random bytes in the stream (%)")
+      ->check(amr::cli::numberIn(0.0, 50.0));
   app->add_option("--fault-revolutions", options->fault_revolutions,
-                  "share of revolutions that carry the garbage/truncation (0..1]");
+                  "share of revolutions that carry the garbage/truncation (0..1]")
+      ->check(amr::cli::numberIn(1e-6, 1.0));
   app->add_option("--truncate-percent", options->truncate_percent,
-                  "partial packets: nodes cut short, per node of a faulted revolution (%)");
+                  "partial packets: nodes cut short, per node of a faulted revolution (%)")
+      ->check(amr::cli::numberIn(0.0, 100.0));
   app->add_option("--health-error", options->health_error,
-                  "start in protection stop with this error code");
+                  "start in protection stop with this error code")
+      ->check(amr::cli::wholeNumberIn(0, 65535));
   app->add_flag("--health-error-persistent", options->health_error_persistent,
                 "RESET does not clear the health error");
   app->add_option("--silent-at", options->silent_at_s,
-                  "drop all device output from this time (s) for --silent-for seconds");
-  app->add_option("--silent-for", options->silent_for_s, "silence duration (s)");
+                  "drop all device output from this time (s) for --silent-for seconds")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--silent-for", options->silent_for_s, "silence duration (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
   app->add_option("--disconnect-at", options->disconnect_at_s,
-                  "close the pty at this time (s) and re-create it --disconnect-for later");
-  app->add_option("--disconnect-for", options->disconnect_for_s, "disconnect duration (s)");
-  app->add_option("--report", options->report_period_s, "statistics period (s, 0: never)");
-  app->add_option("--seed", options->seed, "seed for injected faults");
+                  "close the pty at this time (s) and re-create it --disconnect-for later")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--disconnect-for", options->disconnect_for_s, "disconnect duration (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--report", options->report_period_s, "statistics period (s, 0: never)")
+      ->check(amr::cli::numberIn(0.0, 3600.0));
+  app->add_option("--seed", options->seed, "seed for injected faults")
+      ->check(amr::cli::wholeNumberIn(0, 4294967295.0));
   command.app = app;
   command.run = [options] { return runRplidar(*options); };
   return command;

@@ -18,6 +18,7 @@
 #include "amr/kinematics/mecanum.hpp"
 #include "amr/protocols/scout_emulator.hpp"
 #include "amr/protocols/socketcan_adapter.hpp"
+#include "cli_validate.hpp"
 #include "emulate.hpp"
 
 namespace amr::cli {
@@ -207,27 +208,45 @@ EmulatorCommand addEmulateScout(CLI::App& emulate) {
   app->add_option("--socket", options->socket,
                   "socket path (amr_mecanum_base can_interface unix:PATH)")
       ->required();
-  app->add_option("--duration", options->duration_s, "exit after this many seconds (0: never)");
+  app->add_option("--duration", options->duration_s, "exit after this many seconds (0: never)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
   app->add_option("--estop-at", options->estop.at_s,
-                  "e-stop this many seconds after the first connection");
-  app->add_option("--estop-for", options->estop.for_s, "e-stop duration in s (0: until exit)");
-  app->add_option("--silent-at", options->silent.at_s, "stop sending feedback at this time (s)");
-  app->add_option("--silent-for", options->silent.for_s, "silence duration in s (0: until exit)");
-  app->add_option("--rc-at", options->rc.at_s, "RC transmitter takes over at this time (s)");
-  app->add_option("--rc-for", options->rc.for_s, "RC override duration in s (0: until exit)");
-  app->add_option("--rc-angular", options->rc_angular_radps, "turn rate the RC commands (rad/s)");
-  app->add_option("--error-at", options->error_at_s, "set error bits at this time (s)");
-  app->add_option("--error-bits", options->error_bits, "0x211 error word to set (e.g. 8)");
+                  "e-stop this many seconds after the first connection")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--estop-for", options->estop.for_s, "e-stop duration in s (0: until exit)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--silent-at", options->silent.at_s, "stop sending feedback at this time (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--silent-for", options->silent.for_s, "silence duration in s (0: until exit)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--rc-at", options->rc.at_s, "RC transmitter takes over at this time (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--rc-for", options->rc.for_s, "RC override duration in s (0: until exit)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--rc-angular", options->rc_angular_radps, "turn rate the RC commands (rad/s)")
+      ->check(amr::cli::numberIn(-10.0, 10.0));
+  app->add_option("--error-at", options->error_at_s, "set error bits at this time (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--error-bits", options->error_bits, "0x211 error word to set (e.g. 8)")
+      ->check(amr::cli::wholeNumberIn(0, 65535));
   app->add_option("--bus-off-at", options->bus_off_at_s,
-                  "send a bus-off error frame (as the CAN adapter would) at this time (s)");
-  app->add_option("--garbage-at", options->garbage_at_s, "send malformed frames at this time (s)");
-  app->add_option("--garbage-count", options->garbage_count, "how many malformed frames");
-  app->add_option("--wheel-radius", options->geometry.wheel_radius_m, "wheel radius (m)");
-  app->add_option("--half-length", options->geometry.half_length_m, "centre to axles (m)");
+                  "send a bus-off error frame (as the CAN adapter would) at this time (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--garbage-at", options->garbage_at_s, "send malformed frames at this time (s)")
+      ->check(amr::cli::numberIn(0.0, 1e6));
+  app->add_option("--garbage-count", options->garbage_count, "how many malformed frames")
+      ->check(amr::cli::wholeNumberIn(0, 1e6));
+  app->add_option("--wheel-radius", options->geometry.wheel_radius_m, "wheel radius (m)")
+      ->check(amr::cli::numberIn(0.001, 10.0));
+  app->add_option("--half-length", options->geometry.half_length_m, "centre to axles (m)")
+      ->check(amr::cli::numberIn(0.001, 10.0));
   app->add_option("--half-width", options->geometry.half_width_m,
-                  "centre to wheel contact, sideways (m)");
-  app->add_option("--report", options->report_period_s, "true-pose report period (s)");
-  app->add_option("--seed", options->seed, "seed for garbage payloads");
+                  "centre to wheel contact, sideways (m)")
+      ->check(amr::cli::numberIn(0.001, 10.0));
+  app->add_option("--report", options->report_period_s, "true-pose report period (s)")
+      ->check(amr::cli::numberIn(0.0, 3600.0));
+  app->add_option("--seed", options->seed, "seed for garbage payloads")
+      ->check(amr::cli::wholeNumberIn(0, 4294967295.0));
   command.app = app;
   command.run = [options] { return runScout(*options); };
   return command;

@@ -4,9 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <array>
 #include <chrono>
+#include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -113,6 +118,65 @@ TEST(CliHardening, CtrlCIsExit130WithNoFalseClaim) {
     ASSERT_TRUE(code) << pub.output();
     EXPECT_EQ(*code, 130) << pub.output();
   }
+}
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `--link` replaces only a symlink to a pty (what an emulator made); a user's file survives.
+TEST(CliHardening, EmulateRplidarNeverReplacesAUsersFile) {
+  const std::string file = "/tmp/" + amr::test::unique("user_file") + ".txt";
+  const std::string other_link = "/tmp/" + amr::test::unique("user_link");
+  { std::ofstream(file) << "data\n"; }
+  ASSERT_EQ(::symlink("/etc/hostname", other_link.c_str()), 0);
+  for (const auto& path : {file, other_link}) {
+    const auto r = runCommand(amrCli(), {"emulate", "rplidar", "--link", path, "--duration", "1"});
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("refusing to replace it"), std::string::npos) << r.output;
+  }
+  EXPECT_EQ(readAll(file), "data\n");
+  std::array<char, 64> target{};
+  ASSERT_GT(::readlink(other_link.c_str(), target.data(), target.size() - 1), 0);
+  EXPECT_STREQ(target.data(), "/etc/hostname");
+  ::unlink(file.c_str());
+  ::unlink(other_link.c_str());
+}
+
+TEST(CliHardening, EmulateRplidarReplacesAStaleEmulatorLinkAndRemovesItsOwn) {
+  const std::string link = "/tmp/" + amr::test::unique("stale_pty");
+  ::unlink(link.c_str());
+  ASSERT_EQ(::symlink("/dev/pts/999", link.c_str()), 0);  // left by a killed emulator
+  const auto r = runCommand(
+      amrCli(), {"emulate", "rplidar", "--link", link, "--duration", "0.5", "--report", "0"});
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("ready"), std::string::npos) << r.output;
+  struct stat st {};
+  EXPECT_NE(::lstat(link.c_str(), &st), 0) << "the emulator left its link behind";
+}
+
+TEST(CliHardening, EmulatorOptionsAreRangeChecked) {
+  const std::string sock = "/tmp/" + amr::test::unique("hardening") + ".sock";
+  const std::string link = "/tmp/" + amr::test::unique("hardening_link");
+  const std::vector<BadCase> cases = {
+      {{"emulate", "scout", "--socket", sock, "--duration", "-1"}, "--duration: '-1'"},
+      {{"emulate", "scout", "--socket", sock, "--estop-at", "nan"}, "--estop-at: 'nan'"},
+      {{"emulate", "scout", "--socket", sock, "--error-bits", "70000"}, "--error-bits"},
+      {{"emulate", "scout", "--socket", sock, "--wheel-radius", "0"}, "--wheel-radius"},
+      {{"emulate", "scout", "--socket", sock, "--report", "inf"}, "--report"},
+      {{"emulate", "rplidar", "--link", link, "--duration", "-1"}, "--duration: '-1'"},
+      {{"emulate", "rplidar", "--link", link, "--scan-rate", "nan"}, "--scan-rate"},
+      {{"emulate", "rplidar", "--link", link, "--silent-at", "-2"}, "--silent-at"},
+      {{"emulate", "rplidar", "--link", link, "--garbage-percent", "101"}, "--garbage-percent"},
+  };
+  for (const auto& c : cases)
+    expectUsageError(c);
+  struct stat st {};
+  EXPECT_NE(::lstat(sock.c_str(), &st), 0) << "started anyway";
+  EXPECT_NE(::lstat(link.c_str(), &st), 0) << "started anyway";
 }
 
 }  // namespace
