@@ -1,6 +1,7 @@
 # Order matters: a library comes after the ones it links.
 # Algorithm libraries never link CycloneDDS; only `middleware` (amr_dds) does.
 set(AMR_LIBS
+  files         # bounded reads of regular files, the size limits (no dependencies)
   params        # YAML parameters into plain structs (no DDS)
   geometry      # SE(2)/SE(3) on Eigen
   grid          # grid geometry and the shared grid ray caster
