@@ -97,7 +97,7 @@ void DiagnosticStatusBuilder::reset(std::string hardware_id) {
 
 void declareDiagnosticsPeriod(params::Registry& registry, double& period_s) {
   registry.declare("diagnostics_period_s", period_s,
-                   {.description = "/diagnostics period (also published at once on a change)",
+                   {.description = "/diagnostics period (ROS diagnostic_updater default: 1 s)",
                     .unit = "s",
                     .min = 0.1,
                     .max = 60.0});
