@@ -37,7 +37,7 @@ class ReadFile : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
   fs::path write(const std::string& name, const std::string& content) {
-    const fs::path p = dir_ / name;
+    fs::path p = dir_ / name;
     std::ofstream(p, std::ios::binary) << content;
     return p;
   }

@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -6,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "amr/files/limits.hpp"
 #include "amr/params/registry.hpp"
 
 namespace {
@@ -250,6 +253,30 @@ TEST_F(ParamsTest, MissingFile) {
   EXPECT_EQ(msg, path + ": parameter file not found");
   const std::string dir_msg = loadError(dataFile(""));
   EXPECT_NE(dir_msg.find("is a directory"), std::string::npos) << dir_msg;
+}
+
+TEST_F(ParamsTest, NotARegularFile) {
+  EXPECT_EQ(loadError("/dev/zero"),
+            "/dev/zero: parameter file is a character device, not a regular file");
+  const std::string fifo =
+      std::filesystem::temp_directory_path() / ("amr_params_fifo_" + std::to_string(::getpid()));
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string msg = loadError(fifo);  // must not block: nobody writes the FIFO
+  std::filesystem::remove(fifo);
+  EXPECT_EQ(msg, fifo + ": parameter file is a FIFO, not a regular file");
+}
+
+TEST_F(ParamsTest, FileOverTheSizeLimit) {
+  const std::string path = std::filesystem::temp_directory_path() /
+                           ("amr_params_big_" + std::to_string(::getpid()) + ".yaml");
+  {
+    // Valid YAML (a comment) one byte over the limit: refused before parsing.
+    std::ofstream out(path, std::ios::binary);
+    out << "#" << std::string(amr::files::kMaxParamsFileBytes, ' ');
+  }
+  const std::string msg = loadError(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(msg, path + ": parameter file is 1048577 bytes, more than the limit of 1 MiB");
 }
 
 TEST_F(ParamsTest, BadYamlSyntax) {

@@ -4,18 +4,16 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
-#include <sstream>
 #include <string>
 #include <system_error>
 
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 #include "detail.hpp"
 
 namespace amr::params {
@@ -348,20 +346,15 @@ std::string_view trim(std::string_view s) {
 }  // namespace
 
 LoadReport Registry::loadFile(const std::string& path, std::string_view node_fqn) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(status)) throw ParamError(path + ": parameter file not found");
-  if (std::filesystem::is_directory(status)) {
-    throw ParamError(path + ": parameter file is a directory");
+  auto text = files::readTextFile(path, files::kMaxParamsFileBytes);
+  if (!text) {
+    const files::ReadError& e = text.error();
+    if (e.kind == files::ReadErrorKind::kNotFound) {
+      throw ParamError(path + ": parameter file not found");
+    }
+    throw ParamError(path + ": parameter file " + e.reason);
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ParamError(path + ": cannot open parameter file: " + std::strerror(errno));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ParamError(path + ": error reading parameter file");
-  return loadString(text.str(), path, node_fqn);
+  return loadString(text.value(), path, node_fqn);
 }
 
 LoadReport Registry::loadString(std::string_view yaml, std::string_view source,
