@@ -34,7 +34,7 @@ using Eigen::Vector2d;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const GridSize kSize{10, 8};
 
-std::vector<CellVisit> cellsOf(const GridSize& size, Vector2d a, Vector2d b) {
+std::vector<CellVisit> cellsOf(const GridSize& size, const Vector2d& a, const Vector2d& b) {
   std::vector<CellVisit> out;
   amr::grid::traverseCells(size, a, b, [&](const CellVisit& v) { out.push_back(v); });
   return out;
@@ -42,6 +42,7 @@ std::vector<CellVisit> cellsOf(const GridSize& size, Vector2d a, Vector2d b) {
 
 std::vector<Cell> indices(const std::vector<CellVisit>& visits) {
   std::vector<Cell> out;
+  out.reserve(visits.size());
   for (const auto& v : visits)
     out.push_back(v.cell);
   return out;
