@@ -115,7 +115,7 @@ DiagnosticsUpdater::~DiagnosticsUpdater() {
   node_.cancelTimer(timer_id_);
 }
 
-void DiagnosticsUpdater::add(std::string task_name, Task task) {
+void DiagnosticsUpdater::add(const std::string& task_name, Task task) {
   tasks_.push_back({node_.name() + ": " + task_name, std::move(task)});
 }
 

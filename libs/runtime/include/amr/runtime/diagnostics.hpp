@@ -91,7 +91,7 @@ class DiagnosticsUpdater {
   DiagnosticsUpdater& operator=(const DiagnosticsUpdater&) = delete;
 
   void setHardwareId(std::string hardware_id) { hardware_id_ = std::move(hardware_id); }
-  void add(std::string task_name, Task task);
+  void add(const std::string& task_name, Task task);
   // Header stamps from this clock (ns) instead of node.now(): the simulator stamps sim time.
   void setStampClock(std::function<std::int64_t()> now_ns) { stamp_ns_ = std::move(now_ns); }
 
