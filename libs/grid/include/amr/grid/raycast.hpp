@@ -17,10 +17,12 @@
 //   the traversal ends where it leaves.
 // Non-finite inputs, a negative or NaN t_max, or an empty grid visit nothing.
 //
-// Exactness: boundary crossings are computed from the start point for each boundary (not by
-// accumulating increments), so in cell coordinates a segment that ends exactly on a boundary
-// reaches it at t = end exactly. World coordinates add the rounding of the world -> cell
-// conversion (one rotation and one division by the resolution).
+// Exactness: the first boundary crossings and those near the end are exactly rounded divisions
+// from the start point (between them, increments: a few ulps over hundreds of cells), so in cell
+// coordinates a segment that ends exactly on a boundary reaches it at t = end exactly and does
+// not enter the next cell, and a start or end on an edge follows the rules above. World coordinates
+// add the rounding of the world -> cell conversion (one rotation and one division by the
+// resolution).
 
 #include <algorithm>
 #include <cmath>
@@ -131,20 +133,28 @@ Traversal traverse(const GridSize& size, double ox, double oy, double dx, double
   c.y = std::clamp<std::int64_t>(c.y, 0, size.height - 1);
   const std::int64_t step_x = dx > 0.0 ? 1 : -1;
   const std::int64_t step_y = dy > 0.0 ? 1 : -1;
-  // Next boundary along each axis, from the start point (no accumulated increments).
-  const auto nextX = [&](std::int64_t ix) {
-    if (dx == 0.0) return kInf;
-    return (static_cast<double>(dx > 0.0 ? ix + 1 : ix) - ox) / dx;
+  // Next boundary along each axis: exactly rounded at the start, then by increments (the
+  // classic traversal; drifts by a few ulps over hundreds of cells), exactly rounded again near
+  // the end, so a segment that ends on a boundary stops there.
+  const double delta_x = dx != 0.0 ? std::abs(1.0 / dx) : kInf;
+  const double delta_y = dy != 0.0 ? std::abs(1.0 / dy) : kInf;
+  const auto boundaryX = [&](std::int64_t ix) {
+    return static_cast<double>(dx > 0.0 ? ix + 1 : ix) - ox;
   };
-  const auto nextY = [&](std::int64_t iy) {
-    if (dy == 0.0) return kInf;
-    return (static_cast<double>(dy > 0.0 ? iy + 1 : iy) - oy) / dy;
+  const auto boundaryY = [&](std::int64_t iy) {
+    return static_cast<double>(dy > 0.0 ? iy + 1 : iy) - oy;
   };
-  double next_x = nextX(c.x);
-  double next_y = nextY(c.y);
+  const double near_end = t1 - 1e-12 * (1.0 + t1);
+  double next_x = dx != 0.0 ? boundaryX(c.x) / dx : kInf;
+  double next_y = dy != 0.0 ? boundaryY(c.y) / dy : kInf;
   double t = t0;
   while (true) {
-    const double t_next = std::min(next_x, next_y);
+    double t_next = std::min(next_x, next_y);
+    if (t_next >= near_end) {  // the last cells: decide on exactly rounded crossings
+      if (dx != 0.0) next_x = boundaryX(c.x) / dx;
+      if (dy != 0.0) next_y = boundaryY(c.y) / dy;
+      t_next = std::min(next_x, next_y);
+    }
     const double t_exit = std::min(t_next, t1);
     ++out.cells;
     if (visitStops(visit, CellVisit{c, t * scale, t_exit * scale})) {
@@ -155,11 +165,11 @@ Traversal traverse(const GridSize& size, double ox, double oy, double dx, double
     // Tie (exactly through a corner): step both axes, the corner's side cells are not crossed.
     if (next_x == t_next) {
       c.x += step_x;
-      next_x = nextX(c.x);
+      next_x += delta_x;
     }
     if (next_y == t_next) {
       c.y += step_y;
-      next_y = nextY(c.y);
+      next_y += delta_y;
     }
     t = t_next;
     if (!size.contains(c)) return out;  // left the grid (rounding at the clip boundary)
