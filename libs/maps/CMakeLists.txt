@@ -8,5 +8,5 @@ amr_add_library(amr_maps
     src/pgm.cpp
     src/image_io.cpp
     src/map_io.cpp
-  PRIVATE_DEPS yaml-cpp opencv_core opencv_imgcodecs
+  PRIVATE_DEPS amr::amr_files yaml-cpp opencv_core opencv_imgcodecs
 )

@@ -11,5 +11,5 @@ amr_add_executable(amr_make_cim_lab SOURCES make_cim_lab.cpp DEPS amr_maps_cim_l
 
 amr_add_test(test_maps
   SOURCES test_pgm.cpp test_map_io.cpp test_map_errors.cpp test_cim_lab.cpp
-  DEPS amr::amr_maps amr_maps_cim_lab_layout opencv_core opencv_imgcodecs
+  DEPS amr::amr_maps amr::amr_files amr_maps_cim_lab_layout opencv_core opencv_imgcodecs
 )

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <random>
 #include <string>
 
+#include "amr/files/limits.hpp"
 #include "amr/maps/map_io.hpp"
 #include "test_util.hpp"
 
@@ -141,6 +143,37 @@ TEST_F(MapErrors, ImageMissingOrNotAFile) {
   std::filesystem::create_directories(dir_ / "adir");
   expectError("image: adir\n" + kRes + kOrigin + kNeg + kThr, MapErrorKind::kIo,
               {"adir", "not a regular file"});
+}
+
+TEST_F(MapErrors, YamlThatIsNotARegularFile) {
+  expectErrorAt("/dev/zero", MapErrorKind::kIo, {"map YAML '/dev/zero' is a character device"});
+  const auto fifo = dir_ / "fifo.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expectErrorAt(fifo, MapErrorKind::kIo, {"is a FIFO, not a regular file"});  // and no blocking
+}
+
+// The image is read with the same checks: a device or a FIFO is refused, not read.
+TEST_F(MapErrors, ImageThatIsNotARegularFile) {
+  expectError("image: /dev/zero\n" + kRes + kOrigin + kNeg + kThr, MapErrorKind::kIo,
+              {"key 'image'", "image file '/dev/zero' is a character device, not a regular file"});
+  ASSERT_EQ(::mkfifo((dir_ / "fifo.pgm").c_str(), 0600), 0);
+  expectError("image: fifo.pgm\n" + kRes + kOrigin + kNeg + kThr, MapErrorKind::kIo,
+              {"key 'image'", "fifo.pgm' is a FIFO, not a regular file"});
+}
+
+TEST_F(MapErrors, YamlOverTheSizeLimit) {
+  // A valid map YAML padded with a comment to one byte over the limit.
+  std::string text = kImg + kRes + kOrigin + kNeg + kThr + "#";
+  text += std::string(files::kMaxMapYamlBytes + 1 - text.size(), ' ');
+  expectError(text, MapErrorKind::kIo, {"is 1048577 bytes, more than the limit of 1 MiB"});
+}
+
+TEST_F(MapErrors, ImageOverTheSizeLimit) {
+  // A valid PGM, extended (sparse) to one byte over the limit: refused before decoding.
+  std::filesystem::resize_file(write("big.pgm", pgmRow({0, 128, 255})),
+                               files::kMaxMapImageBytes + 1);
+  expectError("image: big.pgm\n" + kRes + kOrigin + kNeg + kThr, MapErrorKind::kBadImage,
+              {"key 'image'", "big.pgm' is 134217729 bytes, more than the limit of 128 MiB"});
 }
 
 TEST_F(MapErrors, CorruptImages) {

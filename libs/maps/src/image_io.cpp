@@ -6,8 +6,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 #include "amr/maps/image.hpp"
 #include "amr/maps/map_error.hpp"
 
@@ -17,36 +20,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A PGM of the largest accepted size in ASCII is ~2.4 GB; nothing legitimate is bigger.
-constexpr std::uintmax_t kMaxImageFileBytes = 3ULL << 30;
-
 std::string quoted(const fs::path& p) {
   return "'" + p.string() + "'";
 }
 
 std::vector<std::uint8_t> readFileBytes(const fs::path& path) {
-  std::error_code ec;
-  const auto status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) {
-    throw MapError(MapErrorKind::kIo, "image file " + quoted(path) + " does not exist");
+  auto bytes = files::readFileBytes(path, files::kMaxMapImageBytes);
+  if (!bytes) {
+    const files::ReadError& e = bytes.error();
+    throw MapError(
+        e.kind == files::ReadErrorKind::kTooLarge ? MapErrorKind::kBadImage : MapErrorKind::kIo,
+        e.message("image file"));
   }
-  if (!fs::is_regular_file(status)) {
-    throw MapError(MapErrorKind::kIo, "image file " + quoted(path) + " is not a regular file");
-  }
-  const auto size = fs::file_size(path, ec);
-  if (ec) throw MapError(MapErrorKind::kIo, "cannot stat image file " + quoted(path));
-  if (size > kMaxImageFileBytes) {
-    throw MapError(MapErrorKind::kBadImage, "image file " + quoted(path) + " is too large (" +
-                                                std::to_string(size) + " bytes)");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MapError(MapErrorKind::kIo, "cannot open image file " + quoted(path));
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  if (size > 0 &&
-      !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
-    throw MapError(MapErrorKind::kIo, "cannot read image file " + quoted(path));
-  }
-  return bytes;
+  return std::move(bytes).value();
 }
 
 std::string lowerExtension(const fs::path& path) {

@@ -7,17 +7,16 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <system_error>
+
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 
 namespace amr::maps {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-// Map YAMLs are a few lines; refuse to slurp anything that is clearly not one.
-constexpr std::uintmax_t kMaxYamlBytes = 1 << 20;
 
 std::string quoted(const fs::path& p) {
   return "'" + p.string() + "'";
@@ -232,24 +231,9 @@ MapMetadata parseMapYaml(std::string_view yaml_text, const fs::path& yaml_path) 
 }
 
 MapMetadata loadMapYaml(const fs::path& yaml_path) {
-  std::error_code ec;
-  const auto status = fs::status(yaml_path, ec);
-  if (ec || !fs::exists(status)) {
-    throw MapError(MapErrorKind::kIo, "map YAML " + quoted(yaml_path) + " does not exist");
-  }
-  if (!fs::is_regular_file(status)) {
-    throw MapError(MapErrorKind::kIo, "map YAML " + quoted(yaml_path) + " is not a regular file");
-  }
-  const auto size = fs::file_size(yaml_path, ec);
-  if (ec || size > kMaxYamlBytes) {
-    throw MapError(MapErrorKind::kIo,
-                   "map YAML " + quoted(yaml_path) + " is unreadable or too large for a map YAML");
-  }
-  std::ifstream in(yaml_path, std::ios::binary);
-  if (!in) throw MapError(MapErrorKind::kIo, "cannot open map YAML " + quoted(yaml_path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parseMapYaml(text.str(), yaml_path);
+  auto text = files::readTextFile(yaml_path, files::kMaxMapYamlBytes);
+  if (!text) throw MapError(MapErrorKind::kIo, text.error().message("map YAML"));
+  return parseMapYaml(text.value(), yaml_path);
 }
 
 OccupancyGrid imageToGrid(const Image& image, const MapMetadata& meta) {
