@@ -12,6 +12,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -443,6 +444,39 @@ amr::msg::BaseClearErrors clearRequest(uint8_t target) {
   amr::msg::BaseClearErrors r{};
   r.target = target;
   return r;
+}
+
+// NaN or inf in a /cmd_vel never reaches the CAN bus: rejected, counted with its reason, and the
+// next valid command drives.
+TEST(MecanumBaseProcess, NaNAndInfCmdVelAreRejectedCountedAndNeverSent) {
+  Observer obs("mb_nan");
+  Rig rig("nan", {}, {"diagnostics_period_s:=0.1"});
+  ASSERT_TRUE(obs.spinUntil([&] { return obs.can_diag.count("commands_rejected") > 0; }, 10s))
+      << rig.base->output();
+  ASSERT_TRUE(obs.cmd_pub->waitForMatched(1, 5s));
+  EXPECT_EQ(obs.can_diag["last_command_rejection"], "none");
+  // One at a time: the base keeps the last command only.
+  obs.cmd_pub->publish(twist(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0));
+  ASSERT_TRUE(obs.spinUntil([&] { return obs.diag("commands_rejected") == 1; }, 3s))
+      << rig.base->output();
+  EXPECT_EQ(obs.can_diag["last_command_rejection"], "linear.x is NaN");
+  obs.cmd_pub->publish(twist(0.1, 0.0, -std::numeric_limits<double>::infinity()));
+  ASSERT_TRUE(obs.spinUntil([&] { return obs.diag("commands_rejected") == 2; }, 3s))
+      << rig.base->output();
+  EXPECT_EQ(obs.can_diag["last_command_rejection"], "angular.z is -inf");
+  for (const auto& r : rig.motionFrames())
+    EXPECT_TRUE(isZero(r.frame)) << "a rejected command reached the bus";
+  // A valid command still drives: 0.15 m/s forward is 00 96 on the wire.
+  ASSERT_TRUE(obs.driveUntil(
+      twist(0.15, 0.0, 0.0),
+      [&] {
+        for (const auto& r : rig.motionFrames())
+          if (r.frame.data[0] == 0x00 && r.frame.data[1] == 0x96) return true;
+        return false;
+      },
+      5s))
+      << rig.base->output();
+  EXPECT_EQ(obs.diag("commands_rejected"), 2U);
 }
 
 TEST(MecanumBaseProcess, ClearErrorsRequestSendsOne0x441PerRequestAndRejectsBadTargets) {
