@@ -81,7 +81,8 @@ io::BackoffParams backoffParams(const Params& p) {
 
 std::vector<std::string> Params::validate() const {
   std::vector<std::string> errors = controller.validate();
-  if (can_interface.empty()) errors.emplace_back("can_interface must not be empty");
+  for (const auto& e : io::validateCanSpec(can_interface))
+    errors.push_back("can_interface " + e);
   if (odometry_source != "motion_state" && odometry_source != "wheel_speeds")
     errors.emplace_back("odometry_source must be motion_state or wheel_speeds");
   if (odom_frame.empty() || base_frame.empty())

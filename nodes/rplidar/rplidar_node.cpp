@@ -19,11 +19,15 @@ std::vector<std::string> Params::validate() const {
   if (frame_id.empty()) errors.emplace_back("frame_id must not be empty");
   if (!(retry_max_s >= retry_initial_s))
     errors.emplace_back("retry_max_s must be >= retry_initial_s");
+  // A rate termios cannot set would fail every open: a start-up error, not a retry loop.
+  io::SerialParams serial;
+  serial.baud = baud;
+  for (const auto& e : serial.validate())
+    errors.push_back(e);
+  // The session checks its parser and scan conversion (range_min_m < range_max_m among them):
+  // each problem is reported once.
   for (const auto& e : session.validate())
     errors.push_back(e);
-  if (!(session.conversion.range_max_m > session.conversion.range_min_m)) {
-    errors.emplace_back("range_max_m must be > range_min_m");
-  }
   return errors;
 }
 

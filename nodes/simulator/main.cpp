@@ -1,3 +1,4 @@
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -6,7 +7,12 @@
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv, argv + argc);
-  args = amr::simulator::rewriteRateFlag(args);
+  try {
+    args = amr::simulator::rewriteRateFlag(args);
+  } catch (const amr::UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+    return amr::kExitUsage;
+  }
   std::vector<char*> rewritten;
   rewritten.reserve(args.size() + 1);
   for (auto& a : args)

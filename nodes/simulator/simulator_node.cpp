@@ -202,14 +202,17 @@ std::vector<std::string> rewriteRateFlag(const std::vector<std::string>& args) {
       out.insert(out.end(), args.begin() + static_cast<std::ptrdiff_t>(i), args.end());
       break;
     }
-    if (a == "--rate" && i + 1 < args.size()) {
+    if (a == "--rate" && i + 1 >= args.size()) {
+      throw UsageError("--rate needs a value: the real-time factor, e.g. --rate 4");
+    }
+    if (a == "--rate") {
       out.emplace_back("--param");
       out.push_back("rate:=" + args[++i]);
     } else if (a.rfind("--rate=", 0) == 0) {
       out.emplace_back("--param");
       out.push_back("rate:=" + a.substr(7));
     } else {
-      out.push_back(a);  // a lone --rate is left for the parser to reject
+      out.push_back(a);
     }
   }
   return out;

@@ -122,7 +122,7 @@ class Simulator {
 };
 
 // Rewrites the simulator's own `--rate X` / `--rate=X` flag into `--param rate:=X` so the
-// common option parser sees only options it knows.
+// common option parser sees only options it knows. Throws UsageError for a --rate without value.
 std::vector<std::string> rewriteRateFlag(const std::vector<std::string>& args);
 
 }  // namespace amr::simulator

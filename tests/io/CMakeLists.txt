@@ -2,6 +2,7 @@
 amr_add_test(test_io
   SOURCES
     test_backoff.cpp
+    test_can_spec.cpp
     test_can_transport.cpp
     test_candump.cpp
     test_serial_port.cpp

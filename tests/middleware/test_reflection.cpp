@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "amr/dds/sequence.hpp"
@@ -113,6 +114,26 @@ TEST(Reflection, RejectsUnknownFieldsAndBadValues) {
   EXPECT_NE(err->find("out of range"), std::string::npos) << *err;
   amr::msg::DynamicSample d(type);
   EXPECT_TRUE(amr::msg::readSampleYaml(type, "[1, 2", d));  // invalid YAML
+}
+
+// Subnormal doubles are numbers (std::stod refused them); overflow is out of range, also for
+// a float field that a double could hold.
+TEST(Reflection, ReadsSubnormalsAndRejectsOverflow) {
+  const auto& type = *findType("geometry_msgs/msg/Twist");
+  amr::msg::DynamicSample a(type);
+  ASSERT_FALSE(amr::msg::readSampleYaml(type, "{linear: {x: 5e-324, y: -2.2e-308}}", a));
+  const auto* t = static_cast<const amr::msg::Twist*>(a.data());
+  EXPECT_EQ(t->linear.x, std::numeric_limits<double>::denorm_min());
+  EXPECT_LT(t->linear.y, 0.0);
+  amr::msg::DynamicSample b(type);
+  auto err = amr::msg::readSampleYaml(type, "{linear: {x: 1e999}}", b);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("field 'linear.x': value 1e999 out of range"), std::string::npos) << *err;
+  const auto& scan = *findType("sensor_msgs/msg/LaserScan");
+  amr::msg::DynamicSample c(scan);
+  err = amr::msg::readSampleYaml(scan, "{range_max: 1e300}", c);
+  ASSERT_TRUE(err);
+  EXPECT_NE(err->find("out of range"), std::string::npos) << *err;
 }
 
 }  // namespace

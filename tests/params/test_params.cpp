@@ -407,6 +407,13 @@ TEST_F(ParamsTest, OverridesFromCommandLine) {
   EXPECT_EQ(params.rate_hz, 100);
   registry.setOverride("frame_id:=");
   EXPECT_EQ(params.frame_id, "");
+  // Text that YAML reads as a map, a list or an error is, for a string, what was written.
+  registry.setOverride("frame_id:=unix:");
+  EXPECT_EQ(params.frame_id, "unix:");
+  registry.setOverride("frame_id:=[a");
+  EXPECT_EQ(params.frame_id, "[a");
+  registry.setOverride("frame_id:=a: b");
+  EXPECT_EQ(params.frame_id, "a: b");
 }
 
 TEST_F(ParamsTest, OverrideErrors) {

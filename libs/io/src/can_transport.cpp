@@ -41,6 +41,24 @@ Result<sockaddr_un> unixAddress(const std::string& path, const char* what) {
 
 }  // namespace
 
+std::vector<std::string> validateCanSpec(const std::string& spec) {
+  std::vector<std::string> errors;
+  if (spec.rfind(kUnixPrefix, 0) == 0) {
+    const std::size_t length = spec.size() - kUnixPrefix.size();
+    if (length == 0) {
+      errors.emplace_back("'" + spec +
+                          "' needs a socket path after 'unix:' (unix:/tmp/scout.sock)");
+    } else if (length >= sizeof(sockaddr_un{}.sun_path)) {
+      errors.emplace_back("'" + spec + "': the socket path is longer than " +
+                          std::to_string(sizeof(sockaddr_un{}.sun_path) - 1) + " bytes");
+    }
+  } else if (spec.empty() || spec.size() >= IFNAMSIZ || spec.find('/') != std::string::npos) {
+    errors.emplace_back("'" + spec + "' is not a CAN interface name (1 to " +
+                        std::to_string(IFNAMSIZ - 1) + " characters, no '/'; or unix:PATH)");
+  }
+  return errors;
+}
+
 CanTransport::CanTransport(UniqueFd fd, Kind kind, std::string name,
                            std::span<const can_filter> filters)
     : fd_(std::move(fd)),

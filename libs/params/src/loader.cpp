@@ -456,14 +456,20 @@ void Registry::setOverrides(const std::vector<std::string>& arguments, std::stri
       staged.push_back({*index, std::string()});
       continue;
     }
+    const bool textual = entry.type == Type::String || entry.type == Type::Enum;
     YAML::Node value;
     try {
       value = YAML::Load(text);
     } catch (const YAML::Exception& e) {
-      ctx.error(YAML::Mark::null_mark(), detail::paramPrefix(entry.name, ctx.node) +
-                                             "cannot read '" + text + "' as YAML: " + e.msg);
-      continue;
+      if (!textual) {
+        ctx.error(YAML::Mark::null_mark(), detail::paramPrefix(entry.name, ctx.node) +
+                                               "cannot read '" + text + "' as YAML: " + e.msg);
+        continue;
+      }
     }
+    // A string parameter takes the text as written when YAML would read it as something else
+    // (`unix:` is a map to YAML, `[a` an error): on a command line that is what the user meant.
+    if (textual && !value.IsScalar()) value = YAML::Node(text);
     if (auto v = convert(entry, value, YAML::Mark::null_mark(), ctx.node, ctx)) {
       staged.push_back({*index, std::move(*v)});
     }

@@ -42,7 +42,7 @@ std::string normalizeNamespace(std::string_view ns) {
   if (out.front() != '/') out.insert(out.begin(), '/');
   while (out.size() > 1 && out.back() == '/')
     out.pop_back();
-  if (!isValidName(out)) throw std::invalid_argument("invalid namespace '" + std::string(ns) + "'");
+  if (!isValidName(out)) throw InvalidNameError("invalid namespace '" + std::string(ns) + "'");
   return out;
 }
 
@@ -50,7 +50,7 @@ std::string resolveTopicName(std::string_view name, std::string_view node_namesp
                              std::string_view node_name,
                              const std::map<std::string, std::string>& remaps) {
   if (!isValidName(name) || name == "/") {
-    throw std::invalid_argument("invalid topic name '" + std::string(name) + "'");
+    throw InvalidNameError("invalid topic name '" + std::string(name) + "'");
   }
   const std::string ns = normalizeNamespace(node_namespace);
   const std::string prefix = ns == "/" ? "" : ns;

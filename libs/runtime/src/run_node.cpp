@@ -103,6 +103,9 @@ int runWithSignals(NodeOptions options, RuntimeParams runtime,
   } catch (const ConfigError& e) {
     node->log().error("{}", e.what());
     code = kExitUsage;
+  } catch (const InvalidNameError& e) {  // a topic name from a parameter
+    node->log().error("{}", e.what());
+    code = kExitUsage;
   } catch (const std::exception& e) {
     node->log().error("{}", e.what());
     code = kExitFailure;

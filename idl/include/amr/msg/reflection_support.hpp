@@ -3,7 +3,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <initializer_list>
@@ -65,7 +67,12 @@ class YamlReader {
         std::size_t used = 0;
         const double v = parseReal(text, used);
         if (used != text.size()) throw std::invalid_argument(text);
+        if (std::isfinite(v) && std::abs(v) > static_cast<double>(std::numeric_limits<T>::max())) {
+          throw std::out_of_range(text);
+        }
         out = static_cast<T>(v);
+      } catch (const std::out_of_range&) {
+        fail("value " + text + " out of range for this field");
       } catch (const std::exception&) {
         fail("expected a number, got '" + text + "'");
       }
@@ -151,7 +158,15 @@ class YamlReader {
       used = text.size();
       return std::numeric_limits<double>::quiet_NaN();
     }
-    return std::stod(text, &used);
+    // strtod, not stod: stod throws on a subnormal result (5e-324), which is a valid double.
+    // Overflow (1e999) is reported as out of range by the caller.
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (end == text.c_str()) throw std::invalid_argument(text);
+    used = static_cast<std::size_t>(end - text.c_str());
+    if (errno == ERANGE && std::isinf(v)) throw std::out_of_range(text);
+    return v;
   }
 
   template <class T, class Seq>

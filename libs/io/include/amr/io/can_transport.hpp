@@ -38,6 +38,12 @@ class CanUnixServer;
 // raw, or a Unix SOCK_SEQPACKET socket carrying exactly one can_frame per packet so that an
 // emulator process can stand in for the base. All calls are non-blocking apart from the poll()
 // timeout given to read(); none throws.
+
+// Problems with a CAN interface spec that no retry can fix (empty, `unix:` without a path, a
+// path longer than sun_path, an interface name longer than IFNAMSIZ - 1 or with a '/'), for
+// parameter validation at start-up. Empty: the spec can work.
+std::vector<std::string> validateCanSpec(const std::string& spec);
+
 class CanTransport {
  public:
   enum class Kind : std::uint8_t { SocketCan, Unix, Fd };
