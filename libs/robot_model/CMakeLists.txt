@@ -14,6 +14,7 @@ amr_add_library(amr_robot_model
   PUBLIC_DEPS
     Eigen3::Eigen
   PRIVATE_DEPS
+    amr::amr_files
     urdfdom::urdfdom_model
     ${AMR_TINYXML_LIBRARY}
 )

@@ -4,4 +4,5 @@ amr_add_test(test_robot_model
     test_mecanum.cpp
   DEPS
     amr::amr_robot_model
+    amr::amr_files
 )

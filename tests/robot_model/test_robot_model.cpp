@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
@@ -9,6 +13,7 @@
 
 #include <Eigen/Geometry>
 
+#include "amr/files/limits.hpp"
 #include "amr/robot_model/robot_model.hpp"
 
 namespace rm = amr::robot_model;
@@ -276,6 +281,31 @@ TEST(RobotModelErrors, MissingFile) {
 TEST(RobotModelErrors, DirectoryInsteadOfFile) {
   const std::string msg = errorOf([&] { rm::loadUrdfFile(kData); });
   EXPECT_NE(msg.find("directory"), std::string::npos) << msg;
+}
+
+TEST(RobotModelErrors, DeviceOrFifoInsteadOfFile) {
+  EXPECT_EQ(errorOf([&] { rm::loadUrdfFile("/dev/zero"); }),
+            "/dev/zero: URDF file is a character device, not a regular file");
+  const std::string fifo = std::filesystem::temp_directory_path() /
+                           ("amr_urdf_fifo_" + std::to_string(::getpid()) + ".urdf");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string msg = errorOf([&] { rm::loadUrdfFile(fifo); });  // must not block
+  std::filesystem::remove(fifo);
+  EXPECT_EQ(msg, fifo + ": URDF file is a FIFO, not a regular file");
+}
+
+TEST(RobotModelErrors, FileOverTheSizeLimit) {
+  const std::string big = std::filesystem::temp_directory_path() /
+                          ("amr_urdf_big_" + std::to_string(::getpid()) + ".urdf");
+  {
+    // A valid URDF padded with white space to one byte over the limit.
+    const std::string xml = R"(<robot name="r"><link name="base_link"/></robot>)";
+    std::ofstream out(big, std::ios::binary);
+    out << xml << std::string(amr::files::kMaxUrdfFileBytes + 1 - xml.size(), ' ');
+  }
+  const std::string msg = errorOf([&] { rm::loadUrdfFile(big); });
+  std::filesystem::remove(big);
+  EXPECT_EQ(msg, big + ": URDF file is 4194305 bytes, more than the limit of 4 MiB");
 }
 
 TEST(RobotModelErrors, InvalidXml) {

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 #include "xml_check.hpp"
 
 namespace amr::robot_model {
@@ -296,24 +296,9 @@ RobotModel loadUrdfString(std::string_view xml, std::string_view source_name) {
 }
 
 RobotModel loadUrdfFile(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    fail(source, "URDF file does not exist");
-  }
-  if (std::filesystem::is_directory(path, ec)) {
-    fail(source, "expected an URDF file, found a directory");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    fail(source, "cannot open the URDF file for reading");
-  }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) {
-    fail(source, "error while reading the URDF file");
-  }
-  return loadUrdfString(buffer.str(), source);
+  auto text = files::readTextFile(path, files::kMaxUrdfFileBytes);
+  if (!text) fail(path.string(), "URDF file " + text.error().reason);
+  return loadUrdfString(text.value(), path.string());
 }
 
 }  // namespace amr::robot_model
