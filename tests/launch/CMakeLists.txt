@@ -4,7 +4,7 @@ amr_set_warnings(launch_test_child)
 
 amr_add_test(test_launch
   SOURCES test_launch_description.cpp test_launcher.cpp
-  DEPS amr::amr_launch
+  DEPS amr::amr_launch amr::amr_files
   TIMEOUT 60)
 add_dependencies(test_launch launch_test_child)
 target_compile_definitions(test_launch PRIVATE

@@ -1,8 +1,14 @@
 #include <amr/launch/launch_description.hpp>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <string>
+
+#include "amr/files/limits.hpp"
 
 namespace al = amr::launch;
 
@@ -77,8 +83,48 @@ TEST(LaunchDescription, MissingFile) {
     al::parseLaunchFile(kDataDir + "/does_not_exist.yaml");
     FAIL();
   } catch (const al::LaunchError& e) {
-    EXPECT_NE(std::string(e.what()).find("does_not_exist.yaml: cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("does_not_exist.yaml: launch file does not exist"),
+              std::string::npos)
+        << e.what();
   }
+}
+
+std::string fileError(const std::filesystem::path& file) {
+  try {
+    al::parseLaunchFile(file);
+  } catch (const al::LaunchError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no LaunchError for " << file;
+  return {};
+}
+
+// A device, a FIFO or a directory is refused without reading (or blocking on) it.
+TEST(LaunchDescription, NotARegularFile) {
+  EXPECT_EQ(fileError("/dev/zero"),
+            "/dev/zero: launch file is a character device, not a regular file");
+  EXPECT_EQ(fileError(kDataDir), kDataDir + ": launch file is a directory, not a regular file");
+  const std::string fifo = std::filesystem::temp_directory_path() /
+                           ("amr_launch_fifo_" + std::to_string(::getpid()) + ".yaml");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string msg = fileError(fifo);
+  std::filesystem::remove(fifo);
+  EXPECT_EQ(msg, fifo + ": launch file is a FIFO, not a regular file");
+}
+
+TEST(LaunchDescription, FileOverTheSizeLimit) {
+  const std::string big = std::filesystem::temp_directory_path() /
+                          ("amr_launch_big_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(big, std::ios::binary);
+    out << "#" << std::string(amr::files::kMaxLaunchFileBytes, ' ');
+  }
+  const std::string msg = fileError(big);
+  // An include is read with the same limit.
+  const auto included = parseError("include: [" + big + "]\n");
+  std::filesystem::remove(big);
+  EXPECT_EQ(msg, big + ": launch file is 1048577 bytes, more than the limit of 1 MiB");
+  EXPECT_NE(included.find(big + ": launch file is 1048577 bytes"), std::string::npos) << included;
 }
 
 TEST(LaunchDescription, SyntaxErrorNamesLine) {
@@ -196,5 +242,6 @@ TEST(LaunchDescription, IncludeErrors) {
   const auto missing = parseError("include: [nope.yaml]\n");
   EXPECT_NE(missing.find("inline.yaml:1:11: in include 'nope.yaml':"), std::string::npos)
       << missing;
-  EXPECT_NE(missing.find("/base/nope.yaml: cannot open launch file"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("/base/nope.yaml: launch file does not exist"), std::string::npos)
+      << missing;
 }

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
+
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 
 namespace amr::launch {
 namespace {
@@ -232,10 +234,8 @@ class Parser {
  public:
   static LaunchDescription parseFile(const std::filesystem::path& file,
                                      std::vector<std::filesystem::path>& chain) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw LaunchError(file.string() + ": cannot open launch file");
-    std::ostringstream text;
-    text << in.rdbuf();
+    auto text = files::readTextFile(file, files::kMaxLaunchFileBytes);
+    if (!text) throw LaunchError(file.string() + ": launch file " + text.error().reason);
     std::filesystem::path dir = file.parent_path();
     if (dir.empty()) dir = ".";
     std::error_code ec;
@@ -244,7 +244,7 @@ class Parser {
     chain.push_back(std::filesystem::weakly_canonical(file, ec));
     Parser parser(file.string(), base_dir, chain);
     try {
-      LaunchDescription d = parser.parse(text.str());
+      LaunchDescription d = parser.parse(text.value());
       chain.pop_back();
       return d;
     } catch (...) {
