@@ -10,5 +10,5 @@ amr_add_library(amr_camera_io
     src/iio_scan.cpp
     src/v4l2_depth_source.cpp
   PUBLIC_DEPS amr::amr_io
-  PRIVATE_DEPS yaml-cpp
+  PRIVATE_DEPS amr::amr_files yaml-cpp
 )

@@ -7,5 +7,5 @@ amr_add_test(test_camera_io
     test_iio_imu.cpp
     test_v4l2_depth_source.cpp
     test_v4l2_fake_driver.cpp
-  DEPS amr::amr_camera_io
+  DEPS amr::amr_camera_io amr::amr_files
 )

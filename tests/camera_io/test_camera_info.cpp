@@ -1,14 +1,17 @@
 // camera_info YAML: golden files in both directions, every bad-file error names its key, and
 // scaling the intrinsics to another resolution.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "amr/camera_io/camera_info.hpp"
+#include "amr/files/limits.hpp"
 #include "fixture.hpp"
 
 namespace {
@@ -181,6 +184,36 @@ TEST(CameraInfo, NotYamlOrNotAMapOrMissingFileIsAnError) {
   } catch (const CameraInfoError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/amr_camera.yaml"), std::string::npos);
   }
+}
+
+std::string loadError(const std::filesystem::path& path) {
+  try {
+    (void)loadCameraInfo(path);
+  } catch (const CameraInfoError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << path;
+  return {};
+}
+
+TEST(CameraInfo, NotARegularFileIsAnError) {
+  EXPECT_EQ(loadError("/dev/zero"),
+            "camera_info '/dev/zero' is a character device, not a regular file");
+  amr::camera_io::test::TempDir dir("info_special");
+  EXPECT_EQ(loadError(dir.path()),
+            "camera_info '" + dir.path().string() + "' is a directory, not a regular file");
+  ASSERT_EQ(::mkfifo((dir / "fifo.yaml").c_str(), 0600), 0);
+  EXPECT_EQ(loadError(dir / "fifo.yaml"),  // and does not block
+            "camera_info '" + (dir / "fifo.yaml").string() + "' is a FIFO, not a regular file");
+}
+
+TEST(CameraInfo, FileOverTheSizeLimitIsAnError) {
+  amr::camera_io::test::TempDir dir("info_big");
+  std::string text = readFile(dataFile("ros_style.yaml")) + "#";
+  text += std::string(amr::files::kMaxCameraInfoFileBytes + 1 - text.size(), ' ');
+  amr::camera_io::test::writeText(dir / "big.yaml", text);
+  EXPECT_EQ(loadError(dir / "big.yaml"), "camera_info '" + (dir / "big.yaml").string() +
+                                             "' is 1048577 bytes, more than the limit of 1 MiB");
 }
 
 TEST(CameraInfo, SeveralProblemsAreAllListed) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "amr/camera_io/file_depth_source.hpp"
+#include "amr/files/limits.hpp"
 #include "fixture.hpp"
 
 namespace {
@@ -139,6 +140,25 @@ TEST(FileDepthSource, WrongSizedPgmIsRejectedAndPlaybackGoesOn) {
   EXPECT_NE(s.counters().last_error.find("bad PGM header"), std::string::npos);
   EXPECT_EQ(s.counters().rejected, 2u);
   EXPECT_EQ(s.counters().frames, 1u);
+}
+
+// A PGM frame is read with a limit from the configured size: a huge file is rejected, not read.
+TEST(FileDepthSource, PgmFarLargerThanAFrameIsRejectedUnread) {
+  TempDir dir("file_huge_pgm");
+  writeBytes(dir / "a.pgm", amr::camera_io::encodePgm16(4, 2, pixels(4, 2, 1)));
+  std::filesystem::resize_file(dir / "a.pgm",
+                               2 * 4 * 2 + amr::files::kDepthPgmHeaderAllowanceBytes + 1);
+  writeBytes(dir / "b.pgm", amr::camera_io::encodePgm16(4, 2, pixels(4, 2, 3)));
+  auto source = FileDepthSource::open({dir.path(), 4, 2, 10.0, false});
+  ASSERT_TRUE(source);
+  auto& s = *source.value();
+  DepthFrame f;
+  EXPECT_EQ(s.next(at(0), f), FrameStatus::Rejected);
+  EXPECT_NE(s.counters().last_error.find("a.pgm' is 4113 bytes, more than the limit of 4112 bytes"),
+            std::string::npos)
+      << s.counters().last_error;
+  ASSERT_EQ(s.next(at(100'000'000), f), FrameStatus::Frame);
+  EXPECT_EQ(f.depth, pixels(4, 2, 3));
 }
 
 TEST(FileDepthSource, AStallRestartsTheScheduleInsteadOfBursting) {

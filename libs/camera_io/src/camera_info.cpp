@@ -5,8 +5,10 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <system_error>
+
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 
 namespace amr::camera_io {
 
@@ -212,11 +214,9 @@ CameraCalibration parseCameraInfo(std::string_view yaml, std::string_view source
 }
 
 CameraCalibration loadCameraInfo(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw CameraInfoError("camera_info '" + path.string() + "': cannot open the file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return parseCameraInfo(s.str(), path.string());
+  auto text = files::readTextFile(path, files::kMaxCameraInfoFileBytes);
+  if (!text) throw CameraInfoError(text.error().message("camera_info"));
+  return parseCameraInfo(text.value(), path.string());
 }
 
 std::string toCameraInfoYaml(const CameraCalibration& c) {

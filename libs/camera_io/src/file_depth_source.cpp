@@ -5,6 +5,10 @@
 #include <cerrno>
 #include <fstream>
 #include <system_error>
+#include <utility>
+
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 
 namespace amr::camera_io {
 
@@ -35,14 +39,11 @@ bool isPgmName(const fs::path& p) {
   return ext == ".pgm";
 }
 
+// A raw frame: exactly `count` bytes (the frame size) at `offset`.
 bool readBytes(const fs::path& file, std::uintmax_t offset, std::uintmax_t count,
                std::vector<std::uint8_t>& out) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return false;
-  if (count == 0) {
-    in.seekg(0, std::ios::end);
-    count = static_cast<std::uintmax_t>(in.tellg());
-  }
   in.seekg(static_cast<std::streamoff>(offset));
   out.resize(count);
   in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(count));
@@ -174,10 +175,14 @@ bool FileDepthSource::load(const Entry& entry, DepthFrame& frame) {
   const std::size_t n = static_cast<std::size_t>(params_.width) * params_.height;
   std::vector<std::uint8_t> bytes;
   if (entry.pgm) {
-    if (!readBytes(entry.file, 0, 0, bytes)) {
-      counters_.last_error = entry.file.string() + ": cannot read";
+    // Bounded by the configured frame size: a wrong or growing file cannot exhaust memory.
+    auto read = files::readFileBytes(entry.file,
+                                     2 * std::uint64_t{n} + files::kDepthPgmHeaderAllowanceBytes);
+    if (!read) {
+      counters_.last_error = read.error().message("depth frame");
       return false;
     }
+    bytes = std::move(read).value();
     std::uint32_t w = 0;
     std::uint32_t h = 0;
     std::string error;
