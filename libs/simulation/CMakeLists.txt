@@ -9,4 +9,4 @@ amr_add_library(amr_simulation
     src/world.cpp
   PUBLIC_DEPS amr::amr_geometry amr::amr_kinematics amr::amr_maps amr::amr_robot_model
               Eigen3::Eigen
-  PRIVATE_DEPS amr::amr_grid yaml-cpp)
+  PRIVATE_DEPS amr::amr_files amr::amr_grid yaml-cpp)

@@ -1,9 +1,13 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
+#include "amr/files/limits.hpp"
 #include "amr/geometry/angles.hpp"
 #include "amr/simulation/scenario.hpp"
 
@@ -165,6 +169,44 @@ TEST(Scenario, SyntaxErrorAndMissingFileAreScenarioErrors) {
   EXPECT_THROW(parseScenario("name: [unclosed", kScenarioPath), ScenarioError);
   EXPECT_THROW(parseScenario("- a list", kScenarioPath), ScenarioError);
   EXPECT_THROW(amr::simulation::loadScenario("/nonexistent/scenario.yaml"), ScenarioError);
+}
+
+std::string loadError(const std::filesystem::path& path) {
+  try {
+    (void)amr::simulation::loadScenario(path);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ScenarioError for " << path;
+  return {};
+}
+
+TEST(Scenario, NotARegularFileIsRefused) {
+  EXPECT_EQ(loadError("/dev/zero"),
+            "/dev/zero: <file>: scenario file is a character device, not a regular file");
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("amr_scenario_special_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(::mkfifo((dir / "fifo.yaml").c_str(), 0600), 0);
+  const std::string fifo_msg = loadError(dir / "fifo.yaml");  // must not block
+  const std::string dir_msg = loadError(dir);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(fifo_msg,
+            (dir / "fifo.yaml").string() + ": <file>: scenario file is a FIFO, not a regular file");
+  EXPECT_EQ(dir_msg, dir.string() + ": <file>: scenario file is a directory, not a regular file");
+}
+
+TEST(Scenario, FileOverTheSizeLimitIsRefused) {
+  const auto big = std::filesystem::temp_directory_path() /
+                   ("amr_scenario_big_" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream out(big, std::ios::binary);
+    out << "#" << std::string(amr::files::kMaxScenarioFileBytes, ' ');
+  }
+  const std::string msg = loadError(big);
+  std::filesystem::remove(big);
+  EXPECT_EQ(
+      msg, big.string() + ": <file>: scenario file is 1048577 bytes, more than the limit of 1 MiB");
 }
 
 ObstacleSpec keyframeObstacle(bool loop) {

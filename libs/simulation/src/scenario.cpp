@@ -4,10 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <set>
 #include <sstream>
 
+#include "amr/files/limits.hpp"
+#include "amr/files/read_file.hpp"
 #include "amr/geometry/angles.hpp"
 
 namespace amr::simulation {
@@ -51,7 +52,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uintmax_t kMaxYamlBytes = 1 << 20;
 constexpr double kMaxSizeM = 50.0;
 constexpr double kMaxCoordinateM = 1e4;
 
@@ -475,21 +475,12 @@ ScenarioSpec parseScenario(std::string_view yaml_text, const std::filesystem::pa
 }
 
 ScenarioSpec loadScenario(const std::filesystem::path& yaml) {
+  auto text = files::readTextFile(yaml, files::kMaxScenarioFileBytes);
+  if (!text) throw ScenarioError(yaml.string() + ": <file>: scenario file " + text.error().reason);
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(yaml, ec)) {
-    throw ScenarioError(yaml.string() + ": <file>: does not exist or is not a regular file");
-  }
-  const auto size = std::filesystem::file_size(yaml, ec);
-  if (ec || size > kMaxYamlBytes) {
-    throw ScenarioError(yaml.string() + ": <file>: unreadable or larger than 1 MiB");
-  }
-  std::ifstream in(yaml, std::ios::binary);
-  if (!in) throw ScenarioError(yaml.string() + ": <file>: cannot be opened");
-  std::ostringstream text;
-  text << in.rdbuf();
   std::filesystem::path absolute = std::filesystem::absolute(yaml, ec);
   if (ec) absolute = yaml;
-  return parseScenario(text.str(), absolute);
+  return parseScenario(text.value(), absolute);
 }
 
 }  // namespace amr::simulation
