@@ -5,14 +5,19 @@
 //   CHILD_GRANDCHILD=1      fork a helper that stays in the process group and sleeps
 //   CHILD_PARTIAL=text      write text without a newline just before exiting by itself
 //   CHILD_PRINT_ENV=VAR     print VAR's value
+//   CHILD_PRINT_FDS=1       print the open descriptors, "fds=0 1 2"
+//   CHILD_TERM_FILE=path    create path when SIGTERM ends it (stdout may be gone by then)
+#include <dirent.h>
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -38,6 +43,22 @@ int main(int argc, char** argv) {
     std::printf("env %s=%s\n", var, value ? value : "(unset)");
   }
   std::fprintf(stderr, "to-stderr pid=%d\n", static_cast<int>(getpid()));
+  if (envInt("CHILD_PRINT_FDS", 0) != 0) {
+    std::vector<int> open_fds;
+    if (DIR* dir = opendir("/proc/self/fd")) {
+      while (dirent* e = readdir(dir)) {
+        if (e->d_name[0] != '.' && std::atoi(e->d_name) != dirfd(dir)) {
+          open_fds.push_back(std::atoi(e->d_name));
+        }
+      }
+      closedir(dir);
+    }
+    std::sort(open_fds.begin(), open_fds.end());
+    std::string fds;
+    for (int fd : open_fds)
+      fds += (fds.empty() ? "" : " ") + std::to_string(fd);
+    std::printf("fds=%s\n", fds.c_str());
+  }
 
   if (envInt("CHILD_IGNORE_TERM", 0) != 0) {
     signal(SIGTERM, SIG_IGN);
@@ -67,6 +88,9 @@ int main(int argc, char** argv) {
       }
       return envInt("CHILD_EXIT_CODE", 0);
     }
+  }
+  if (const char* path = std::getenv("CHILD_TERM_FILE")) {
+    if (FILE* f = std::fopen(path, "w")) std::fclose(f);
   }
   std::printf("got SIGTERM\n");
   return 0;

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -110,8 +111,8 @@ std::vector<pid_t> processesWithMarker(const std::string& marker) {
   return found;
 }
 
-bool waitAllDead(const std::vector<pid_t>& pids) {
-  const auto until = Clock::now() + kDeadline;
+bool waitAllDead(const std::vector<pid_t>& pids, Clock::duration limit = kDeadline) {
+  const auto until = Clock::now() + limit;
   for (;;) {
     bool any = false;
     for (pid_t p : pids)
@@ -121,6 +122,45 @@ bool waitAllDead(const std::vector<pid_t>& pids) {
     std::this_thread::sleep_for(20ms);
   }
 }
+
+std::string alivePids(const std::vector<pid_t>& pids) {
+  std::string s;
+  for (pid_t p : pids) {
+    if (processAlive(p)) s += std::to_string(p) + " ";
+  }
+  return s.empty() ? "none alive" : "alive: " + s;
+}
+
+std::string processName(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/comm");
+  std::string name;
+  std::getline(in, name);
+  return name;
+}
+
+// The guard's pid from the launcher's "guard process started (pid N)" line, -1 when absent.
+pid_t guardPid(const std::string& log) {
+  const std::string key = "guard process started (pid ";
+  const auto at = log.find(key);
+  return at == std::string::npos ? -1 : std::atoi(log.c_str() + at + key.size());
+}
+
+// Teardown for the tests that kill the launcher: whatever a failing test leaves behind (nodes and
+// their children carry the marker; the guard has its own name) is SIGKILLed with its group.
+struct Leftovers {
+  std::string marker;
+  pid_t guard = -1;
+  ~Leftovers() {
+    for (pid_t p : processesWithMarker(marker)) {
+      const pid_t group = getpgid(p);
+      if (group > 0 && group != getpgrp()) killpg(group, SIGKILL);
+      kill(p, SIGKILL);
+    }
+    if (guard > 0 && processAlive(guard) && processName(guard) == "launch-guard") {
+      kill(guard, SIGKILL);
+    }
+  }
+};
 
 // "started pid=N" and "grandchild=N" values printed by the helper.
 std::vector<pid_t> printedPids(const Collector& c, const std::string& label) {
@@ -513,9 +553,12 @@ std::string twoNodes(const std::string& marker, bool grandchild) {
 
 TEST(Launcher, SigtermToLauncherProcessLeavesNoChild) {
   const std::string marker = uniqueMarker();
+  Leftovers leftovers{marker};
   ForkedLauncher fl(twoNodes(marker, true), true);
   ASSERT_TRUE(fl.waitForText("one|ready")) << fl.log();
   ASSERT_TRUE(fl.waitForText("two|ready")) << fl.log();
+  leftovers.guard = guardPid(fl.log());
+  EXPECT_GT(leftovers.guard, 0) << fl.log();
   const auto pids = fl.printedPids();
   ASSERT_EQ(pids.size(), 3u) << fl.log();
   ASSERT_EQ(kill(fl.pid, SIGTERM), 0);
@@ -525,10 +568,14 @@ TEST(Launcher, SigtermToLauncherProcessLeavesNoChild) {
   EXPECT_NE(fl.log().find("launch|received SIGTERM, stopping"), std::string::npos) << fl.log();
   EXPECT_TRUE(waitAllDead(pids));
   EXPECT_TRUE(waitAllDead(processesWithMarker(marker)));
+  if (leftovers.guard > 0) {
+    EXPECT_TRUE(waitAllDead({leftovers.guard})) << "the guard survived";
+  }
 }
 
 TEST(Launcher, SigkilledLauncherLeavesNoOrphan) {
   const std::string marker = uniqueMarker();
+  Leftovers leftovers{marker};
   ForkedLauncher fl(twoNodes(marker, false), false);
   ASSERT_TRUE(fl.waitForText("one|ready")) << fl.log();
   ASSERT_TRUE(fl.waitForText("two|ready")) << fl.log();
@@ -539,4 +586,101 @@ TEST(Launcher, SigkilledLauncherLeavesNoOrphan) {
   EXPECT_TRUE(WIFSIGNALED(status));
   EXPECT_TRUE(waitAllDead(pids)) << "PR_SET_PDEATHSIG did not kill the nodes";
   EXPECT_TRUE(waitAllDead(processesWithMarker(marker)));
+}
+
+// Issue 10, case 4: what a node forks, and a node that ignores SIGTERM, outlived a SIGKILLed
+// launcher. The guard stops their groups: SIGTERM first, SIGKILL after the grace period.
+TEST(Launcher, SigkilledLauncherLeavesNeitherNodesNorWhatTheyForked) {
+  const std::string marker = uniqueMarker();
+  Leftovers leftovers{marker};
+  char dir_template[] = "/tmp/launch_test_XXXXXX";
+  ASSERT_NE(mkdtemp(dir_template), nullptr);
+  const std::string term_file = std::string(dir_template) + "/one-got-sigterm";
+  ForkedLauncher fl(
+      "nodes:\n"
+      "  - {executable: launch_test_child, name: one, args: ['" +
+          marker + "'], env: {CHILD_GRANDCHILD: 1, CHILD_TERM_FILE: " + term_file +
+          "}}\n"
+          "  - {executable: launch_test_child, name: two, args: ['" +
+          marker +
+          "'], env: {CHILD_IGNORE_TERM: 1}}\n"
+          "grace_period_s: 0.5\n",
+      false);
+  ASSERT_TRUE(fl.waitForText("one|ready")) << fl.log();
+  ASSERT_TRUE(fl.waitForText("two|ready")) << fl.log();
+  leftovers.guard = guardPid(fl.log());
+  EXPECT_GT(leftovers.guard, 0) << fl.log();
+  const auto pids = fl.printedPids();  // one, its child (ignores SIGTERM), two
+  ASSERT_EQ(pids.size(), 3u) << fl.log();
+  ASSERT_EQ(kill(fl.pid, SIGKILL), 0);
+  EXPECT_TRUE(WIFSIGNALED(fl.wait()));
+  // Acceptance bound: 0.5 s of grace, then SIGKILL.
+  EXPECT_TRUE(waitAllDead(pids, 5s)) << alivePids(pids);
+  const auto strays = processesWithMarker(marker);
+  EXPECT_TRUE(strays.empty()) << alivePids(strays);
+  if (leftovers.guard > 0) {
+    EXPECT_TRUE(waitAllDead({leftovers.guard}, 5s)) << "the guard survived";
+  }
+  // A node is stopped, not just killed: it can still bring its hardware to a safe state.
+  EXPECT_EQ(access(term_file.c_str(), F_OK), 0) << "node 'one' got no SIGTERM";
+  unlink(term_file.c_str());
+  rmdir(dir_template);
+}
+
+// Neither a node nor the guard holds descriptors besides its own, even when the embedding process
+// opened one without O_CLOEXEC: a pipe held by a stray process would keep its reader waiting.
+TEST(Launcher, NodesAndGuardInheritNoDescriptors) {
+  const int stray = open("/dev/null", O_RDONLY);  // NOLINT(android-cloexec-open): on purpose
+  ASSERT_GE(stray, 0);
+  Collector c;
+  al::Launcher launcher(
+      describe("nodes:\n  - {executable: launch_test_child, name: f, env: {CHILD_PRINT_FDS: 1}}\n"),
+      collectTo(c));
+  Running running(launcher);
+  ASSERT_TRUE(c.waitFor([&] { return c.has("f", "ready"); })) << c.dump();
+  const auto fds = c.matching("f", "fds=");
+  ASSERT_EQ(fds.size(), 1u) << c.dump();
+  EXPECT_EQ(fds[0].text, "fds=0 1 2");
+  const pid_t guard = guardPid(c.dump());
+  ASSERT_GT(guard, 0) << c.dump();
+  EXPECT_EQ(processName(guard), "launch-guard");
+  std::vector<std::string> guard_fds;
+  if (DIR* dir = opendir(("/proc/" + std::to_string(guard) + "/fd").c_str())) {
+    while (dirent* e = readdir(dir)) {
+      if (e->d_name[0] == '.') continue;
+      char target[256] = {};
+      const std::string link = "/proc/" + std::to_string(guard) + "/fd/" + e->d_name;
+      const ssize_t n = readlink(link.c_str(), target, sizeof(target) - 1);
+      guard_fds.push_back(std::string(e->d_name) + "=" +
+                          (n > 0 ? std::string(target, static_cast<std::size_t>(n)) : "?"));
+    }
+    closedir(dir);
+  }
+  std::sort(guard_fds.begin(), guard_fds.end());
+  ASSERT_EQ(guard_fds.size(), 4u);  // /dev/null as 0, 1, 2 and its socket to the launcher
+  EXPECT_EQ(guard_fds[0], "0=/dev/null");
+  EXPECT_EQ(guard_fds[1], "1=/dev/null");
+  EXPECT_EQ(guard_fds[2], "2=/dev/null");
+  EXPECT_EQ(guard_fds[3].rfind("3=socket:", 0), 0u) << guard_fds[3];
+  EXPECT_EQ(running.finish(), 0);
+  // run() returns once the guard has let go of its socket: it is gone, or about to be reaped.
+  EXPECT_TRUE(waitAllDead({guard}));
+  close(stray);
+}
+
+// Without its guard the launcher could no longer promise that nothing outlives it: it stops.
+TEST(Launcher, LosingTheGuardStopsTheLaunch) {
+  Collector c;
+  al::Launcher launcher(describe("nodes:\n  - {executable: launch_test_child, name: g}\n"),
+                        collectTo(c));
+  Running running(launcher);
+  ASSERT_TRUE(c.waitFor([&] { return c.has("g", "ready"); })) << c.dump();
+  const pid_t guard = guardPid(c.dump());
+  ASSERT_GT(guard, 0) << c.dump();
+  ASSERT_EQ(processName(guard), "launch-guard");
+  ASSERT_EQ(kill(guard, SIGKILL), 0);
+  EXPECT_EQ(running.finish(false), 1) << c.dump();
+  EXPECT_TRUE(c.has("launch", "guard process (pid " + std::to_string(guard) + ") ended, stopping"))
+      << c.dump();
+  EXPECT_TRUE(c.has("g", "got SIGTERM")) << c.dump();
 }

@@ -6,7 +6,9 @@
 #include <signal.h>
 #include <sys/eventfd.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/signalfd.h>
+#include <sys/socket.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,6 +17,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <iomanip>
 #include <iostream>
@@ -56,6 +59,98 @@ void closeFd(int& fd) {
   fd = -1;
 }
 
+// Closes every descriptor from `first` on; close_range() where the kernel has it.
+void closeFrom(int first) {
+#ifdef SYS_close_range
+  if (::syscall(SYS_close_range, static_cast<unsigned>(first), ~0U, 0U) == 0) return;
+#endif
+  rlimit lim{};
+  const rlim_t top =
+      ::getrlimit(RLIMIT_NOFILE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY ? lim.rlim_cur : 65536;
+  for (rlim_t fd = static_cast<rlim_t>(first); fd < top; ++fd)
+    ::close(static_cast<int>(fd));
+}
+
+// One message to the guard: node `slot` now runs in process group `pgid` (0: none any more).
+struct GuardMessage {
+  std::int32_t slot = 0;
+  std::int32_t pgid = 0;
+};
+
+double monotonicSeconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// The guard process: a forked copy of the launcher that outlives it. It records each node's
+// process group; when its socket reads EOF, the launcher has ended (any way, SIGKILL included)
+// and every group still recorded gets SIGTERM, then SIGKILL after the grace period. A normal
+// launcher clears each group once it has reaped the node, so then the guard just exits.
+// Runs after fork() in a possibly multi-threaded process: async-signal-safe calls only, and no
+// allocation (`slots` is this process's copy of a buffer sized before fork()).
+[[noreturn]] void runGuard(int sock, int devnull, pid_t* slots, std::size_t slot_count,
+                           double grace_s) {
+  // Own group: Ctrl-C, or a signal to the launcher's group, must not take the guard along.
+  ::setpgid(0, 0);
+  ::prctl(PR_SET_NAME, "launch-guard");
+  [[maybe_unused]] const int cwd_rc = ::chdir("/");  // holds no directory busy
+  struct sigaction act {};
+  act.sa_handler = SIG_DFL;
+  for (int sig = 1; sig < NSIG; ++sig)
+    ::sigaction(sig, &act, nullptr);
+  act.sa_handler = SIG_IGN;
+  for (int sig : {SIGINT, SIGHUP, SIGQUIT, SIGPIPE})
+    ::sigaction(sig, &act, nullptr);
+  sigset_t none;
+  sigemptyset(&none);
+  ::sigprocmask(SIG_SETMASK, &none, nullptr);
+  // Nothing of the launcher's may stay open here (a node's output pipe would never see EOF):
+  // /dev/null as 0-2, the socket as 3.
+  const int high = ::fcntl(sock, F_DUPFD, 10);
+  for (int fd = 0; fd < 3; ++fd)
+    ::dup2(devnull, fd);
+  if (high < 0 || ::dup2(high, 3) != 3) ::_exit(1);
+  closeFrom(4);
+  const pid_t self = ::getpid();
+  if (::send(3, &self, sizeof(self), MSG_NOSIGNAL) != sizeof(self)) ::_exit(1);
+  for (;;) {
+    GuardMessage m;
+    const ssize_t n = ::recv(3, &m, sizeof(m), 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // EOF: the launcher is gone or done
+    if (n == sizeof(m) && m.slot >= 0 && static_cast<std::size_t>(m.slot) < slot_count) {
+      slots[m.slot] = m.pgid;
+    }
+  }
+  // Drops groups that are empty, so that their ids, once free, are never signalled again.
+  auto signalGroups = [&](int sig) {
+    bool any = false;
+    for (std::size_t i = 0; i < slot_count; ++i) {
+      if (slots[i] <= 0) continue;
+      if (::kill(-slots[i], sig) != 0 && errno == ESRCH) {
+        slots[i] = 0;
+      } else {
+        any = true;
+      }
+    }
+    return any;
+  };
+  if (signalGroups(SIGTERM)) {
+    constexpr int kCheckMs = 50;  // only during the grace period after the launcher died
+    const double deadline = monotonicSeconds() + grace_s;
+    for (;;) {
+      const double left_s = deadline - monotonicSeconds();
+      if (left_s <= 0) break;
+      const double left_ms = left_s * 1000.0;
+      ::poll(nullptr, 0, left_ms < kCheckMs ? static_cast<int>(left_ms) + 1 : kCheckMs);
+      if (!signalGroups(0)) break;
+    }
+    signalGroups(SIGKILL);
+  }
+  ::_exit(0);
+}
+
 bool isExecutableFile(const std::filesystem::path& p) {
   std::error_code ec;
   return std::filesystem::is_regular_file(p, ec) && ::access(p.c_str(), X_OK) == 0;
@@ -63,7 +158,8 @@ bool isExecutableFile(const std::filesystem::path& p) {
 
 // Child side of spawn(): only async-signal-safe calls, everything is prepared before fork().
 [[noreturn]] void execChild(const char* path, char* const* argv, char* const* envp,
-                            pid_t parent_pid, int devnull, int out_fd, int err_fd, int report_fd) {
+                            pid_t parent_pid, int devnull, int out_fd, int err_fd, int report_fd,
+                            int guard_fd, std::size_t slot) {
   int stage = 0;
   auto fail = [&](int which) {
     const int report[2] = {which, errno};
@@ -73,9 +169,17 @@ bool isExecutableFile(const std::filesystem::path& p) {
   // Own process group so the launcher can signal a node together with its helpers.
   if (::setpgid(0, 0) != 0) fail(stage);
   ++stage;
-  if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0) fail(stage);
-  // The launcher may have died between fork() and prctl(): then nobody would kill us.
+  // SIGTERM, not SIGKILL, so that a node can still stop its hardware; the guard escalates.
+  if (::prctl(PR_SET_PDEATHSIG, SIGTERM) != 0) fail(stage);
+  // The launcher may have died between fork() and prctl(): then nobody would stop us.
   if (::getppid() != parent_pid) ::_exit(kExitStartFailure);
+  ++stage;
+  // Registered before any code of the node runs. Race-free: while this process holds the
+  // launcher's end of the socket (until execve), the guard cannot have read EOF yet.
+  if (guard_fd >= 0) {
+    const GuardMessage m{static_cast<std::int32_t>(slot), static_cast<std::int32_t>(::getpid())};
+    if (::send(guard_fd, &m, sizeof(m), MSG_NOSIGNAL) != sizeof(m)) fail(stage);
+  }
   ++stage;
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
@@ -103,7 +207,13 @@ bool isExecutableFile(const std::filesystem::path& p) {
   ::_exit(kExitStartFailure);  // not reached
 }
 
-const char* kStageNames[] = {"setpgid", "prctl(PR_SET_PDEATHSIG)", "sigprocmask", "dup2", "execve"};
+const char* kStageNames[] = {"setpgid",
+                             "prctl(PR_SET_PDEATHSIG)",
+                             "registering with the launch guard",
+                             "sigprocmask",
+                             "dup2",
+                             "execve"};
+constexpr int kLastStage = 5;
 
 }  // namespace
 
@@ -152,12 +262,16 @@ struct Launcher::Impl {
   double grace_s = 5.0;
   std::optional<Clock::time_point> kill_deadline;
   bool killed = false;
+  int guard_fd = -1;  // launcher's end of the socket to the guard; CLOEXEC, nodes never keep it
+  pid_t guard_pid = -1;
+  std::vector<pid_t> guard_slots;  // preallocated for the guard, one per node
 
   explicit Impl(Launcher& l) : self(l) {}
 
   ~Impl() {
     closeFd(stop_fd);
     closeFd(signal_fd);
+    closeFd(guard_fd);
   }
 
   void emit(const std::string& label, OutputLine::Source source, std::string_view text) {
@@ -181,6 +295,105 @@ struct Launcher::Impl {
   bool respawnPending() const {
     return std::any_of(nodes.begin(), nodes.end(),
                        [](const NodeState& n) { return n.respawn_at.has_value(); });
+  }
+
+  // Forks the guard through an intermediate process that exits at once: the guard is then
+  // nobody's child here (it is adopted by init), so it never shows among the nodes.
+  void startGuard() {
+    int sv[2] = {-1, -1};
+    if (::socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) {
+      throw LaunchError("socketpair: " + errnoText(errno));
+    }
+    int devnull = ::open("/dev/null", O_RDWR | O_CLOEXEC);
+    if (devnull < 0) {
+      const int err = errno;
+      closeFd(sv[0]);
+      closeFd(sv[1]);
+      throw LaunchError("/dev/null: " + errnoText(err));
+    }
+    guard_slots.assign(nodes.size(), 0);
+    const pid_t middle = ::fork();
+    if (middle == 0) {
+      ::close(sv[0]);  // the guard must see EOF when the launcher's end closes
+      const pid_t guard = ::fork();
+      if (guard == 0) runGuard(sv[1], devnull, guard_slots.data(), guard_slots.size(), grace_s);
+      ::_exit(guard < 0 ? 1 : 0);
+    }
+    const int fork_err = errno;
+    closeFd(sv[1]);
+    closeFd(devnull);
+    if (middle < 0) {
+      closeFd(sv[0]);
+      throw LaunchError("fork of the launch guard failed: " + errnoText(fork_err));
+    }
+    int status = 0;
+    while (::waitpid(middle, &status, 0) < 0 && errno == EINTR) {
+    }
+    pid_t pid = -1;
+    ssize_t n = 0;
+    do {
+      n = ::recv(sv[0], &pid, sizeof(pid), 0);
+    } while (n < 0 && errno == EINTR);
+    if (n != sizeof(pid)) {
+      closeFd(sv[0]);
+      throw LaunchError("the launch guard did not start");
+    }
+    guard_fd = sv[0];
+    guard_pid = pid;
+    log("guard process started (pid " + std::to_string(pid) +
+        "): it stops the nodes if this launcher dies");
+  }
+
+  void tellGuard(std::size_t slot, pid_t pgid) {
+    if (guard_fd < 0) return;
+    const GuardMessage m{static_cast<std::int32_t>(slot), static_cast<std::int32_t>(pgid)};
+    ssize_t n = 0;
+    do {
+      n = ::send(guard_fd, &m, sizeof(m), MSG_NOSIGNAL);
+    } while (n < 0 && errno == EINTR);
+    // A lost guard is noticed by the poll loop.
+  }
+
+  // The guard ended although this launcher lives: the promise that nothing outlives the
+  // launcher cannot be kept any more, so the launch ends.
+  void onGuardLost() {
+    closeFd(guard_fd);
+    if (phase == Phase::kStopping) return;
+    log("guard process (pid " + std::to_string(guard_pid) + ") ended, stopping");
+    if (exit_code == 0) exit_code = 1;
+    beginStop();
+  }
+
+  // Every node is reaped and cleared by now: EOF makes the guard exit at once. Waits for that,
+  // so that run() leaves no process behind.
+  void stopGuard() {
+    if (guard_fd < 0) return;
+    ::shutdown(guard_fd, SHUT_WR);
+    const auto until = Clock::now() + std::chrono::seconds(5);  // it has nothing left to stop
+    bool gone = false;
+    while (!gone) {
+      const auto left = std::chrono::ceil<std::chrono::milliseconds>(until - Clock::now()).count();
+      if (left <= 0) break;
+      pollfd p{guard_fd, POLLIN, 0};
+      const int rc = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 60'000)));
+      if (rc < 0 && errno != EINTR) break;
+      if (rc <= 0) continue;
+      char buf[16];
+      const ssize_t n = ::recv(guard_fd, buf, sizeof(buf), MSG_DONTWAIT);
+      gone = n == 0 || (n < 0 && errno != EINTR && errno != EAGAIN);
+    }
+    closeFd(guard_fd);
+    if (!gone) {
+      log("guard process (pid " + std::to_string(guard_pid) + ") did not exit");
+      return;
+    }
+    // As PID 1 or a subreaper, the orphaned guard is ours to reap.
+    int subreaper = 0;
+    if (::getpid() == 1 || (::prctl(PR_GET_CHILD_SUBREAPER, &subreaper) == 0 && subreaper != 0)) {
+      int status = 0;
+      while (::waitpid(guard_pid, &status, 0) < 0 && errno == EINTR) {
+      }
+    }
   }
 
   // Returns "" on success, else why the node could not be started.
@@ -237,7 +450,7 @@ struct Launcher::Impl {
     }
     if (pid == 0) {
       execChild(st.path.c_str(), argv.data(), envp.data(), parent, devnull, out_pipe[1],
-                err_pipe[1], report_pipe[1]);
+                err_pipe[1], report_pipe[1], guard_fd, i);
     }
     // Also from the parent, so killpg() works whatever the child has got to.
     ::setpgid(pid, pid);
@@ -251,12 +464,13 @@ struct Launcher::Impl {
       n = ::read(report_pipe[0], report, sizeof(report));
     } while (n < 0 && errno == EINTR);
     closeFd(report_pipe[0]);
-    if (n > 0) {  // the child reported a failure before or in execve
+    if (n > 0) {        // the child reported a failure before or in execve
+      tellGuard(i, 0);  // before the reap: until then the zombie keeps the group id taken
       int status = 0;
       while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
       }
       cleanup();
-      const int stage = std::clamp(report[0], 0, 4);
+      const int stage = std::clamp(report[0], 0, kLastStage);
       return std::string(kStageNames[stage]) + " failed: " + errnoText(report[1]);
     }
     st.pid = pid;
@@ -335,6 +549,7 @@ struct Launcher::Impl {
     // The zombie still holds the group id, so this cannot hit an unrelated process group:
     // helpers a node leaves behind die with it.
     ::killpg(st.pid, SIGKILL);
+    tellGuard(i, 0);
     int status = 0;
     while (::waitpid(st.pid, &status, 0) < 0 && errno == EINTR) {
     }
@@ -441,7 +656,8 @@ struct Launcher::Impl {
       }
     }
     std::vector<pollfd> fds;
-    std::vector<std::size_t> pid_index;  // fds[2 + k] -> node
+    std::vector<std::size_t> pid_index;  // fds[kFirstPidfd + k] -> node
+    constexpr std::size_t kFirstPidfd = 3;
     for (;;) {
       if (liveCount() == 0) {
         if (phase == Phase::kStopping) break;
@@ -454,6 +670,7 @@ struct Launcher::Impl {
       pid_index.clear();
       fds.push_back({stop_fd, POLLIN, 0});
       fds.push_back({signal_fd, POLLIN, 0});  // ignored by poll() when -1
+      fds.push_back({guard_fd, POLLIN, 0});   // readable only when the guard has ended
       for (std::size_t i = 0; i < nodes.size(); ++i) {
         if (nodes[i].pidfd >= 0) {
           fds.push_back({nodes[i].pidfd, POLLIN, 0});
@@ -489,9 +706,10 @@ struct Launcher::Impl {
           stopRequest("received " + signalName(static_cast<int>(si.ssi_signo)));
         }
       }
+      if (rc > 0 && guard_fd >= 0 && fds[2].revents != 0) onGuardLost();
       if (rc > 0) {
         for (std::size_t k = 0; k < pid_index.size(); ++k) {
-          if (fds[2 + k].revents != 0) tryReap(pid_index[k]);
+          if (fds[kFirstPidfd + k].revents != 0) tryReap(pid_index[k]);
         }
       }
       if (poll_children) {
@@ -527,8 +745,10 @@ struct Launcher::Impl {
   // Last resort when the loop throws: nothing may outlive run().
   void killAndReapAll() {
     signalAll(SIGKILL);
-    for (auto& st : nodes) {
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      NodeState& st = nodes[i];
       if (st.pid > 0) {
+        tellGuard(i, 0);
         int status = 0;
         while (::waitpid(st.pid, &status, 0) < 0 && errno == EINTR) {
         }
@@ -644,12 +864,15 @@ int Launcher::run() {
     ::pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
   };
   try {
+    im.startGuard();
     im.loop();
   } catch (...) {
     im.killAndReapAll();
+    im.stopGuard();
     restoreSignals();
     throw;
   }
+  im.stopGuard();
   restoreSignals();
   return im.exit_code;
 }

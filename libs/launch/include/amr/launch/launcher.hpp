@@ -41,8 +41,12 @@ struct LauncherOptions {
 };
 
 // Supervises the nodes of a launch description: one poll() loop on the run() thread.
-// Children get their own process group and PR_SET_PDEATHSIG(SIGKILL) bound to the thread that
-// called run(), so keep that thread alive until run() returns.
+// Each node gets its own process group and PR_SET_PDEATHSIG(SIGTERM) bound to the thread that
+// called run(), so keep that thread alive until run() returns. run() also forks a guard process
+// ("launch-guard", not a child of the caller) that, should the launcher die in any way (SIGKILL
+// included), sends SIGTERM to every node's group, then SIGKILL after the grace period. A process
+// that leaves its node's group (setsid, setpgid) is beyond both. run() returns once the guard,
+// too, has exited.
 class Launcher {
  public:
   // Resolves executables and checks params files; throws LaunchError.
