@@ -61,12 +61,12 @@ class FileLimitsNodes : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
   fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir_ / name;
+    fs::path p = dir_ / name;
     std::ofstream(p, std::ios::binary) << text;
     return p;
   }
   fs::path fifo(const std::string& name) const {
-    const fs::path p = dir_ / name;
+    fs::path p = dir_ / name;
     EXPECT_EQ(::mkfifo(p.c_str(), 0600), 0);
     return p;
   }
