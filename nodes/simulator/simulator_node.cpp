@@ -30,6 +30,10 @@ constexpr double kMinRateWindowS = 0.2;
 constexpr Duration kProgressPeriod = 5s;
 
 void declareWorld(params::Registry& r, simulation::WorldParams& w) {
+  r.declare("strict_scenario", w.strict_scenario,
+            {.description = "refuse a scenario that does not fit its map (start outside it or in "
+                            "a wall or obstacle, a goal outside it or in a wall, an obstacle "
+                            "that never reaches it); false: warn and run"});
   auto lidar = r.group("lidar");
   lidar.declare("enabled", w.lidar.enabled, {.description = "publish /scan_front and /scan_rear"});
   lidar.declare(
@@ -184,6 +188,8 @@ simulation::World makeWorld(const Simulator::Params& p) {
     return simulation::World(p.world, robot, std::move(map), scenario);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(std::string("world: ") + e.what());
+  } catch (const simulation::ScenarioError& e) {
+    throw ConfigError(std::string("scenario_file ") + p.scenario_file + ": " + e.what());
   }
 }
 
@@ -292,6 +298,8 @@ Simulator::Simulator(Node& node, const Params& params)
       truth_period_ns_(periodNs(params.ground_truth_rate_hz)),
       obstacles_period_ns_(periodNs(params.obstacles_rate_hz)),
       diagnostics_(node, params.diagnostics_period_s, "simulation") {
+  for (const auto& problem : world_.scenarioWarnings())
+    node.log().warn("scenario: {} (strict_scenario is false)", problem);
   scan_pubs_[0] = node.createPublisher(topics::kScanFront);
   scan_pubs_[1] = node.createPublisher(topics::kScanRear);
   depth_pubs_[0] = node.createPublisher(topics::kDepthFront);

@@ -2,7 +2,10 @@
 // one clear message and exit code 2, never an abort, a retry loop or a misleading message.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <chrono>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -63,6 +66,32 @@ TEST(NodeHardening, RplidarRangeErrorIsReportedOnce) {
                             {"--param", "range_min_m:=5.0", "--param", "range_max_m:=1.0"}, 20s);
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_EQ(count(r.output, "range_max_m must be > range_min_m"), 1u) << r.output;
+}
+
+// A scenario that cannot be right is refused at start-up with its key path, unless
+// strict_scenario is false (then it runs and warns).
+TEST(NodeHardening, ScenarioThatDoesNotFitItsMapIsAStartUpError) {
+  amr::test::useOwnDomain();
+  const std::string file = "/tmp/" + amr::test::unique("bad_scenario") + ".yaml";
+  {
+    std::ofstream out(file);
+    out << "name: bad\nmap: " << amr::test::sourceDir() << "/config/maps/cim_lab.yaml\n"
+        << "start: {x: -500.0, y: 0.0, yaw: 0.0}\ngoals:\n  - {x: 20.0, y: 0.0, yaw: 0.0}\n"
+        << "obstacles:\n  - name: lost\n    shape: {type: box, size_x_m: 0.5, size_y_m: 0.5, "
+           "height_m: 0.5}\n"
+        << "    pose: {x: 300.0, y: 300.0}\n";
+  }
+  const auto strict = runCommand(bin("amr_simulator"), {"--param", "scenario_file:=" + file}, 30s);
+  EXPECT_EQ(strict.code, 2) << strict.output;
+  EXPECT_NE(strict.output.find("start: (-500.00, 0.00) is outside the map"), std::string::npos)
+      << strict.output;
+  EXPECT_NE(strict.output.find("obstacles[0] 'lost'"), std::string::npos) << strict.output;
+
+  amr::test::ChildProcess lenient(bin("amr_simulator"), {"--param", "scenario_file:=" + file,
+                                                         "--param", "strict_scenario:=false"});
+  EXPECT_TRUE(lenient.waitForOutput("(strict_scenario is false)", 30s)) << lenient.output();
+  EXPECT_FALSE(lenient.wait(500ms).has_value()) << "exited: " << lenient.output();
+  ::unlink(file.c_str());
 }
 
 }  // namespace

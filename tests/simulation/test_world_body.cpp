@@ -442,7 +442,10 @@ TEST(WorldBody, MotionDoesNotDependOnTheCallersStep) {
 }
 
 TEST(WorldBody, TeleportClearsTheContact) {
-  World world(WorldParams{}, scoutMini(), labMap(), corridorScenario({27.8, 0.0, 0.0}));
+  WorldParams params;
+  params.strict_scenario = false;  // the start overlaps a wall on purpose
+  World world(params, scoutMini(), labMap(), corridorScenario({27.8, 0.0, 0.0}));
+  ASSERT_EQ(world.scenarioWarnings().size(), 1U);
   EXPECT_TRUE(world.truth().in_collision);  // starts overlapping the east wall
   ASSERT_EQ(world.takeEvents().size(), 1U);
   world.setRobotPose({10.0, 0.0, kPi});
@@ -450,6 +453,83 @@ TEST(WorldBody, TeleportClearsTheContact) {
   world.step(0.1);
   EXPECT_FALSE(world.truth().in_collision);
   EXPECT_TRUE(world.takeEvents().empty());
+}
+
+// A scenario that cannot be right on its map is refused at construction with the key path
+// (issue 10): the start outside the map or overlapping a wall or an obstacle, a goal outside
+// the map or in a wall, an obstacle that never comes near the map.
+std::string scenarioError(const ScenarioSpec& s) {
+  try {
+    World world(WorldParams{}, scoutMini(), labMap(), s);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(WorldScenarioFit, ImpossibleScenariosAreRefusedWithTheKeyPath) {
+  EXPECT_NE(scenarioError(corridorScenario({-500.0, 3.0, 0.0}))
+                .find("start: (-500.00, 3.00) is outside the map"),
+            std::string::npos);
+  EXPECT_NE(
+      scenarioError(corridorScenario({27.8, 0.0, 0.0}))
+          .find("start: the robot's footprint at (27.80, 0.00) overlaps an occupied map cell"),
+      std::string::npos);
+  ScenarioSpec on_box = corridorScenario({5.0, 0.0, 0.0});
+  on_box.obstacles.push_back(box("crate", 5.2, 0.0, 0.5));
+  EXPECT_NE(scenarioError(on_box).find(
+                "start: the robot's footprint at (5.00, 0.00) overlaps obstacles[0] 'crate'"),
+            std::string::npos);
+  ScenarioSpec far_goal = corridorScenario();
+  far_goal.goals.push_back({900.0, 0.0, 0.0});
+  EXPECT_NE(scenarioError(far_goal).find("goals[1]: (900.00, 0.00) is outside the map"),
+            std::string::npos);
+  ScenarioSpec wall_goal = corridorScenario();
+  wall_goal.goals = {{28.02, 0.0, 0.0}};  // on the corridor's east wall
+  EXPECT_NE(scenarioError(wall_goal).find("goals[0]: (28.02, 0.00) is in an occupied map cell"),
+            std::string::npos);
+  ScenarioSpec lost_box = corridorScenario();
+  lost_box.obstacles.push_back(box("lost", 300.0, 300.0, 0.5));
+  EXPECT_NE(scenarioError(lost_box).find(
+                "obstacles[0] 'lost': at (300.00, 300.00) it never reaches the map"),
+            std::string::npos);
+  // Every problem is named, not just the first.
+  ScenarioSpec both = lost_box;
+  both.start = {-500.0, 0.0, 0.0};
+  const std::string err = scenarioError(both);
+  EXPECT_NE(err.find("start:"), std::string::npos) << err;
+  EXPECT_NE(err.find("obstacles[0]"), std::string::npos) << err;
+}
+
+// A resolution that shrinks the map (the same cells at a tenth of the size) puts the whole
+// scenario outside it.
+TEST(WorldScenarioFit, AMapTooSmallForTheScenarioIsRefused) {
+  maps::OccupancyGrid tiny = labMap();
+  tiny.resolution_m /= 10.0;
+  ScenarioSpec s = corridorScenario({20.0, 0.0, 0.0});
+  std::string err;
+  try {
+    World world(WorldParams{}, scoutMini(), tiny, s);
+  } catch (const ScenarioError& e) {
+    err = e.what();
+  }
+  EXPECT_NE(err.find("start: (20.00, 0.00) is outside the map"), std::string::npos) << err;
+  EXPECT_NE(err.find("goals[0]"), std::string::npos) << err;
+}
+
+// A crossing obstacle may start outside the map: what counts is that it comes near it.
+TEST(WorldScenarioFit, MovingObstacleThatEntersTheMapIsFineAndNonStrictWarns) {
+  ScenarioSpec s = corridorScenario();
+  ObstacleSpec walker = box("walker", 10.5, -80.0, 1.7);
+  walker.motion.kind = MotionKind::kConstantVelocity;
+  walker.motion.velocity_mps = {0.0, 1.0};
+  s.obstacles.push_back(walker);
+  EXPECT_EQ(scenarioError(s), "");
+  WorldParams lenient;
+  lenient.strict_scenario = false;
+  World world(lenient, scoutMini(), labMap(), corridorScenario({-500.0, 0.0, 0.0}));
+  ASSERT_EQ(world.scenarioWarnings().size(), 1U);
+  EXPECT_NE(world.scenarioWarnings()[0].find("start:"), std::string::npos);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -258,6 +259,7 @@ struct World::Impl {
   WorldParams params;
   RobotConfig robot;
   maps::OccupancyGrid map;
+  std::vector<std::string> scenario_warnings;
   ScenarioSpec scenario;
   detail::GridMask grid;
   kinematics::MecanumKinematics kinematics;
@@ -400,6 +402,70 @@ struct World::Impl {
       if (overlap) return static_cast<int>(i);
     }
     return kNoHit;
+  }
+
+  // Distance from a map-frame point to the map's rectangle (0 inside).
+  double distanceOutsideMap(double x, double y) const {
+    const Eigen::Vector2d g = grid.pointToGrid(x, y);
+    const double w = static_cast<double>(map.width) * grid.resolution();
+    const double h = static_cast<double>(map.height) * grid.resolution();
+    const double dx = std::max({0.0, -g.x(), g.x() - w});
+    const double dy = std::max({0.0, -g.y(), g.y() - h});
+    return std::hypot(dx, dy);
+  }
+  bool occupiedAt(double x, double y) const {
+    const Eigen::Vector2d g = grid.pointToGrid(x, y);
+    return grid.occupied(static_cast<std::int64_t>(std::floor(g.x() / grid.resolution())),
+                         static_cast<std::int64_t>(std::floor(g.y() / grid.resolution())));
+  }
+
+  // What makes a scenario impossible on this map, with key paths as in the scenario file.
+  // Obstacles move: one that comes within its size of the map at any time (sampled every
+  // 0.1 s up to the time limit) is fine, so a crossing may start outside.
+  std::vector<std::string> scenarioProblems(const ScenarioSpec& s) const {
+    std::vector<std::string> out;
+    const auto where = [](const geometry::Pose2& p) {
+      char text[64];
+      std::snprintf(text, sizeof text, "(%.2f, %.2f)", p.x, p.y);
+      return std::string(text);
+    };
+    const double w = static_cast<double>(map.width) * grid.resolution();
+    const double h = static_cast<double>(map.height) * grid.resolution();
+    char extent[96];
+    std::snprintf(extent, sizeof extent, "the map is %.2f x %.2f m at %.3f m/cell", w, h,
+                  grid.resolution());
+    if (distanceOutsideMap(s.start.x, s.start.y) > 0.0) {
+      out.push_back("start: " + where(s.start) + " is outside the map (" + extent + ")");
+    } else if (const int hit = collision(s.start, 0.0); hit == kHitWall) {
+      out.push_back("start: the robot's footprint at " + where(s.start) +
+                    " overlaps an occupied map cell or leaves the map");
+    } else if (hit != kNoHit) {
+      out.push_back("start: the robot's footprint at " + where(s.start) + " overlaps obstacles[" +
+                    std::to_string(hit) + "] '" + hitName(hit) + "'");
+    }
+    for (std::size_t i = 0; i < s.goals.size(); ++i) {
+      const std::string key = "goals[" + std::to_string(i) + "]: " + where(s.goals[i]);
+      if (distanceOutsideMap(s.goals[i].x, s.goals[i].y) > 0.0) {
+        out.push_back(key + " is outside the map (" + extent + ")");
+      } else if (occupiedAt(s.goals[i].x, s.goals[i].y)) {
+        out.push_back(key + " is in an occupied map cell");
+      }
+    }
+    for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
+      const ObstacleSpec& o = s.obstacles[i];
+      const double radius = o.shape.boundingRadius();
+      bool near_map = false;
+      for (double t = 0.0; t <= s.time_limit_s && !near_map; t += 0.1) {
+        const ObstacleState st = evaluateMotion(o, t);
+        near_map = distanceOutsideMap(st.pose.x, st.pose.y) < radius;
+        if (o.motion.kind == MotionKind::kStatic) break;
+      }
+      if (!near_map) {
+        out.push_back("obstacles[" + std::to_string(i) + "] '" + o.name + "': at " + where(o.pose) +
+                      " it never reaches the map (" + extent + ")");
+      }
+    }
+    return out;
   }
 
   std::string hitName(int hit) const {
@@ -836,6 +902,14 @@ World::World(const WorldParams& params, const RobotConfig& robot, maps::Occupanc
   w.imu_clock = makeClock(params.imu.rate_hz, 0.0, params.imu.enabled);
   w.odom_clock = makeClock(params.odometry.rate_hz, 0.0, params.odometry.enabled);
   w.gyro_bias = Eigen::Vector3d(0.0, 0.0, params.imu.initial_gyro_bias_radps);
+  if (auto problems = w.scenarioProblems(scenario); !problems.empty()) {
+    if (params.strict_scenario) {
+      throw ScenarioError(
+          joinErrors("scenario '" + scenario.name + "' does not fit its map:", problems) +
+          " (strict_scenario: false lets it run)");
+    }
+    w.scenario_warnings = std::move(problems);
+  }
   if (const int hit = w.collision(w.pose, 0.0); hit != kNoHit) {
     w.in_collision = true;
     w.event(EventKind::kCollision, w.hitName(hit));
@@ -911,6 +985,10 @@ const WorldParams& World::params() const {
 }
 std::uint64_t World::rejectedCommands() const {
   return impl_->rejected;
+}
+
+const std::vector<std::string>& World::scenarioWarnings() const {
+  return impl_->scenario_warnings;
 }
 
 LaserScanData World::renderLidar(std::size_t lidar_index) {

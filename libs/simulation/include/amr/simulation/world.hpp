@@ -99,6 +99,10 @@ struct WorldParams {
   // Longest body/collision integration step, whatever dt the caller steps with; steps end on
   // multiples of it (absolute sim time), so any split of the same span integrates the same.
   double max_internal_step_s = 0.01;
+  // A scenario that cannot be right on its map (start outside the map or overlapping a wall
+  // or an obstacle, a goal outside the map or in an occupied cell, an obstacle that never
+  // comes near the map) is a ScenarioError at construction; false: World::scenarioWarnings().
+  bool strict_scenario = true;
 
   std::vector<std::string> validate() const;
 };
@@ -166,7 +170,9 @@ struct SimEvent {
 
 class World {
  public:
-  /// Throws std::invalid_argument when params.validate() reports errors or the map is invalid.
+  /// Throws std::invalid_argument when params.validate() reports errors or the map is invalid,
+  /// and ScenarioError (key paths) for a scenario that does not fit its map, unless
+  /// params.strict_scenario is false.
   World(const WorldParams& params, const RobotConfig& robot, maps::OccupancyGrid map,
         const ScenarioSpec& scenario);
   ~World();
@@ -198,6 +204,8 @@ class World {
   const maps::OccupancyGrid& map() const;
   const WorldParams& params() const;
   std::uint64_t rejectedCommands() const;
+  /// What strict_scenario would have refused (empty when strict, or when nothing is wrong).
+  const std::vector<std::string>& scenarioWarnings() const;
 
   /// Direct rendering at the current state (tests, benchmarks); uses the noise RNG.
   LaserScanData renderLidar(std::size_t lidar_index);
