@@ -10,6 +10,7 @@ set(AMR_LIBS
   robot_model   # URDF (urdfdom)
   maps          # map_server format I/O
   simulation    # embedded world, simulated sensors and base
+  harness       # closed-loop harness: World + navigation libraries on simulated time
   protocols     # AgileX CAN v2 and RPLIDAR codecs
   io            # CAN, serial transports over file descriptors
   rplidar_driver  # RPLIDAR A1 session: start-up sequence, scan assembly, reconnect (no I/O)
