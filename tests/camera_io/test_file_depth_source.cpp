@@ -12,7 +12,6 @@ namespace {
 
 using amr::camera_io::DepthFrame;
 using amr::camera_io::FileDepthSource;
-using amr::camera_io::FileSourceParams;
 using amr::camera_io::FrameStatus;
 using amr::camera_io::ReadContext;
 using amr::camera_io::test::TempDir;
