@@ -10,6 +10,7 @@ amr_add_library(amr_robot_model
   SOURCES
     src/robot_model.cpp
     src/mecanum.cpp
+    src/blocked_sectors.cpp
     src/xml_check.cpp
   PUBLIC_DEPS
     Eigen3::Eigen

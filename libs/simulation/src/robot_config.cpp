@@ -4,7 +4,7 @@
 #include <cmath>
 #include <variant>
 
-#include "amr/geometry/angles.hpp"
+#include "amr/robot_model/blocked_sectors.hpp"
 #include "amr/robot_model/mecanum.hpp"
 
 namespace amr::simulation {
@@ -51,58 +51,6 @@ std::optional<Eigen::Vector3d> halfExtents(const robot_model::Geometry& geometry
   return std::nullopt;  // meshes are not used for the footprint
 }
 
-// The chassis box seen from a lidar: the angular span of its corners in the scan plane.
-std::vector<std::pair<double, double>> blockedSectors(const RobotModel& model,
-                                                      const Eigen::Isometry3d& base_to_sensor) {
-  std::vector<std::pair<double, double>> sectors;
-  for (const auto& collision : model.collisions(kBaseLink)) {
-    const auto* box = std::get_if<robot_model::Box>(&collision.geometry);
-    if (box == nullptr) continue;
-    const Eigen::Isometry3d base_to_box = collision.origin.toIsometry();
-    const Eigen::Vector3d half = box->size / 2.0;
-    const Eigen::Isometry3d sensor_to_base = base_to_sensor.inverse();
-    const double scan_z = base_to_sensor.translation().z();
-    const Eigen::Vector3d centre = base_to_box.translation();
-    if (scan_z <= centre.z() - half.z() || scan_z >= centre.z() + half.z()) continue;
-    const Eigen::Vector3d c_sensor =
-        sensor_to_base * Eigen::Vector3d(centre.x(), centre.y(), scan_z);
-    const double ref = std::atan2(c_sensor.y(), c_sensor.x());
-    double lo = 0.0;
-    double hi = 0.0;
-    bool inside = true;
-    for (double sx : {-1.0, 1.0}) {
-      for (double sy : {-1.0, 1.0}) {
-        const Eigen::Vector3d corner_base =
-            base_to_box * Eigen::Vector3d(sx * half.x(), sy * half.y(), 0.0);
-        const Eigen::Vector3d p =
-            sensor_to_base * Eigen::Vector3d(corner_base.x(), corner_base.y(), scan_z);
-        const double rel = geometry::angleDifference(std::atan2(p.y(), p.x()), ref);
-        lo = std::min(lo, rel);
-        hi = std::max(hi, rel);
-        // The lidar is inside the box if it lies on the inner side of every edge; checked below.
-      }
-    }
-    const Eigen::Vector3d lidar_in_box = base_to_box.inverse() * base_to_sensor.translation();
-    inside = std::abs(lidar_in_box.x()) < half.x() && std::abs(lidar_in_box.y()) < half.y();
-    if (inside) {
-      sectors.emplace_back(-geometry::kPi, geometry::kPi);
-      continue;
-    }
-    const double from = ref + lo;
-    const double to = ref + hi;
-    if (from < -geometry::kPi) {
-      sectors.emplace_back(from + geometry::kTwoPi, geometry::kPi);
-      sectors.emplace_back(-geometry::kPi, to);
-    } else if (to > geometry::kPi) {
-      sectors.emplace_back(from, geometry::kPi);
-      sectors.emplace_back(-geometry::kPi, to - geometry::kTwoPi);
-    } else {
-      sectors.emplace_back(from, to);
-    }
-  }
-  return sectors;
-}
-
 }  // namespace
 
 RobotConfig robotConfigFromModel(const RobotModel& model) {
@@ -115,7 +63,8 @@ RobotConfig robotConfigFromModel(const RobotModel& model) {
     LidarMount mount;
     mount.frame_id = frame;
     mount.base_to_sensor = requireFixed(model, kBaseLink, frame);
-    mount.blocked_sectors_rad = blockedSectors(model, mount.base_to_sensor);
+    mount.blocked_sectors_rad =
+        robot_model::lidarBlockedSectors(model, mount.base_to_sensor, kBaseLink);
     config.lidars.push_back(std::move(mount));
   }
   for (const char* frame :
