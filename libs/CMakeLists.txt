@@ -6,6 +6,7 @@ set(AMR_LIBS
   geometry      # SE(2)/SE(3) on Eigen
   grid          # grid geometry and the shared grid ray caster
   tf            # transform buffer
+  fusion        # orientation filter, odometry EKF, scan merge (no DDS)
   kinematics    # Mecanum kinematics, limiting, wheel odometry
   robot_model   # URDF (urdfdom)
   maps          # map_server format I/O

@@ -1,0 +1,4 @@
+# Scan fusion: ScanMerger on synthetic data, then on the simulated world through the harness.
+amr_add_test(test_scan_fusion
+  SOURCES test_scan_merger.cpp
+  DEPS amr::amr_fusion)
