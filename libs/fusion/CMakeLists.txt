@@ -3,6 +3,8 @@
 amr_add_library(amr_fusion
   SOURCES
     src/scan_merger.cpp
+    src/orientation_filter.cpp
+    src/odometry_ekf.cpp
   PUBLIC_DEPS
     amr::amr_geometry
     amr::amr_tf
