@@ -1,6 +1,7 @@
 #include "amr/tf_ros/transform_listener.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "amr/dds/sequence.hpp"
 #include "amr/tf_ros/conversions.hpp"
@@ -31,6 +32,21 @@ ListenerCounters TransformListener::counters() const {
   return {messages_.load(), accepted_.load(), rejected_.load(), clears_.load()};
 }
 
+uint64_t TransformListener::onTransforms(std::function<void()> callback) {
+  on_transforms_.emplace_back(next_callback_id_, std::move(callback));
+  return next_callback_id_++;
+}
+
+uint64_t TransformListener::onClear(std::function<void(const TimeJump&)> callback) {
+  on_clear_.emplace_back(next_callback_id_, std::move(callback));
+  return next_callback_id_++;
+}
+
+void TransformListener::removeCallback(uint64_t id) {
+  std::erase_if(on_transforms_, [id](const auto& entry) { return entry.first == id; });
+  std::erase_if(on_clear_, [id](const auto& entry) { return entry.first == id; });
+}
+
 void TransformListener::onTimeJump(const TimeJump& jump) {
   node_.log().warn(
       "detected jump back in time of {:.3f} s ({:.3f} s -> {:.3f} s): clearing the transform "
@@ -42,15 +58,19 @@ void TransformListener::onTimeJump(const TimeJump& jump) {
   clears_.fetch_add(1);
   for (const auto& [child, transform] : statics_)
     (void)buffer_.setTransform(transform, true);  // accepted before, into an empty buffer
+  for (const auto& [id, callback] : on_clear_)
+    callback(jump);
 }
 
 void TransformListener::onMessage(const msg::TFMessage& message, bool is_static) {
   messages_.fetch_add(1);
+  bool stored = false;
   for (const msg::TransformStamped& item : dds::view(message.transforms)) {
     const tf::StampedTransform t = fromMsg(item);
     const tf::SetStatus status = buffer_.setTransform(t, is_static);
     if (tf::isAccepted(status)) {
       accepted_.fetch_add(1);
+      stored = true;
       if (is_static) statics_.insert_or_assign(t.child_frame, t);
       continue;
     }
@@ -66,6 +86,9 @@ void TransformListener::onMessage(const msg::TFMessage& message, bool is_static)
       rejected_since_warning_ = 0;
     }
   }
+  if (!stored) return;
+  for (const auto& [id, callback] : on_transforms_)
+    callback();
 }
 
 }  // namespace amr::tf_ros

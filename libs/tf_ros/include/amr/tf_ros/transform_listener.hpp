@@ -7,14 +7,19 @@
 // listener received are put back at once: they hold at every time, and /tf_static being
 // transient local does not help an existing reader (the latched sample is delivered only on
 // matching), so after a clear tf2 loses them until their publisher restarts.
+//
+// Message filters (amr/tf_ros/message_filter.hpp) re-check what they hold when transforms
+// arrive (onTransforms) and drop it when the buffer is cleared (onClear).
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
@@ -45,6 +50,18 @@ class TransformListener {
   // Thread-safe snapshot.
   ListenerCounters counters() const;
 
+  // The buffer this listener fills.
+  tf::TransformBuffer& buffer() { return buffer_; }
+
+  // Called on the executor thread after a TFMessage of which the buffer stored at least one
+  // transform. Returns an id for removeCallback().
+  uint64_t onTransforms(std::function<void()> callback);
+  // Called on the executor thread after the buffer was cleared for a jump back in time (the
+  // static transforms are back already). Returns an id for removeCallback().
+  uint64_t onClear(std::function<void(const TimeJump&)> callback);
+  // Not from inside one of these callbacks.
+  void removeCallback(uint64_t id);
+
  private:
   void onMessage(const msg::TFMessage& message, bool is_static);
   void onTimeJump(const TimeJump& jump);
@@ -61,6 +78,9 @@ class TransformListener {
   std::atomic<std::uint64_t> clears_{0};
   std::map<std::string, tf::StampedTransform, std::less<>> statics_;  // by child frame
   uint64_t time_jump_id_ = 0;
+  uint64_t next_callback_id_ = 1;
+  std::vector<std::pair<uint64_t, std::function<void()>>> on_transforms_;
+  std::vector<std::pair<uint64_t, std::function<void(const TimeJump&)>>> on_clear_;
   std::shared_ptr<dds::Subscription<msg::TFMessage>> tf_sub_;
   std::shared_ptr<dds::Subscription<msg::TFMessage>> tf_static_sub_;
 };
