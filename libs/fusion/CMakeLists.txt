@@ -5,6 +5,7 @@ amr_add_library(amr_fusion
     src/scan_merger.cpp
     src/orientation_filter.cpp
     src/odometry_ekf.cpp
+    src/odom_fusion.cpp
   PUBLIC_DEPS
     amr::amr_geometry
     amr::amr_tf

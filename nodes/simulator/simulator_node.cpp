@@ -109,6 +109,10 @@ void declareWorld(params::Registry& r, simulation::WorldParams& w) {
       {.description = "encoder samples per second", .unit = "Hz", .min = 1.0, .max = 1000.0});
   odom.declare("slip_noise_std_fraction", w.odometry.slip_noise_std_fraction,
                {.description = "per wheel rotation error (fraction)", .min = 0.0, .max = 0.5});
+  odom.declare("wheel_scale_error_std_fraction", w.odometry.wheel_scale_error_std_fraction,
+               {.description = "per wheel systematic scale error, drawn once per run (fraction)",
+                .min = 0.0,
+                .max = 0.2});
   auto cov = odom.group("covariance");
   cov.declare(
       "translation_variance_m2_per_m", w.odometry.covariance.translation_variance_m2_per_m,

@@ -38,8 +38,14 @@ struct Drive {
   }
 };
 
+OdometryEkfParams withWheelYawRate() {
+  OdometryEkfParams p;
+  p.use_wheel_yaw_rate = true;
+  return p;
+}
+
 TEST(OdometryEkf, FollowsAnArcAndLearnsTheGyroBias) {
-  Drive d;
+  Drive d(withWheelYawRate());
   d.run(30.0);
   const geometry::Pose2 p = d.ekf.pose();
   EXPECT_NEAR(p.x, d.true_pose.x, 0.05);
@@ -59,7 +65,7 @@ TEST(OdometryEkf, FollowsAnArcAndLearnsTheGyroBias) {
 }
 
 TEST(OdometryEkf, GatesASlippingWheelAndCountsIt) {
-  Drive d;
+  Drive d(withWheelYawRate());
   d.run(5.0);
   const auto before = d.ekf.state();
   // One wheel spins on a bump: the forward-kinematics twist jumps in vx and wz.
@@ -127,11 +133,7 @@ TEST(OdometryEkf, RejectsNonFiniteMeasurements) {
 }
 
 TEST(OdometryEkf, WithoutWheelYawRateTheGyroAloneTurns) {
-  OdometryEkfParams p;
-  p.use_wheel_yaw_rate = false;
-  p.initial_gyro_bias_std_radps = 0.0;
-  p.gyro_bias_walk_radps_sqrt_s = 0.0;
-  Drive d(p);
+  Drive d;  // the default
   d.gyro_bias = 0.0;
   d.run(10.0);
   EXPECT_NEAR(geometry::angleDifference(d.ekf.pose().yaw, d.true_pose.yaw), 0.0, 0.01);

@@ -82,7 +82,9 @@ void OdometryEkf::reset() {
   P_(kYaw, kYaw) = p.initial_yaw_std_rad * p.initial_yaw_std_rad;
   P_(kVx, kVx) = P_(kVy, kVy) = p.initial_velocity_std_mps * p.initial_velocity_std_mps;
   P_(kWz, kWz) = p.initial_yaw_rate_std_radps * p.initial_yaw_rate_std_radps;
-  P_(kBias, kBias) = p.initial_gyro_bias_std_radps * p.initial_gyro_bias_std_radps;
+  // Without the wheel yaw rate nothing tells the bias from wz: the state stays at 0.
+  P_(kBias, kBias) =
+      p.use_wheel_yaw_rate ? p.initial_gyro_bias_std_radps * p.initial_gyro_bias_std_radps : 0.0;
   time_ns_ = 0;
   started_ = false;
   wheel_consecutive_ = imu_consecutive_ = 0;
@@ -109,8 +111,10 @@ void OdometryEkf::predictStep(double dt) {
   P_(kVx, kVx) += qa;
   P_(kVy, kVy) += qa;
   P_(kWz, kWz) += params_.angular_accel_noise_radps2 * params_.angular_accel_noise_radps2 * dt;
-  P_(kBias, kBias) +=
-      params_.gyro_bias_walk_radps_sqrt_s * params_.gyro_bias_walk_radps_sqrt_s * dt;
+  if (params_.use_wheel_yaw_rate) {
+    P_(kBias, kBias) +=
+        params_.gyro_bias_walk_radps_sqrt_s * params_.gyro_bias_walk_radps_sqrt_s * dt;
+  }
 }
 
 bool OdometryEkf::predict(std::int64_t t_ns) {
@@ -169,7 +173,8 @@ MeasurementResult OdometryEkf::update(std::int64_t t_ns, const Eigen::Matrix<dou
     P_(kVx, kVx) += p.initial_velocity_std_mps * p.initial_velocity_std_mps;
     P_(kVy, kVy) += p.initial_velocity_std_mps * p.initial_velocity_std_mps;
     P_(kWz, kWz) += p.initial_yaw_rate_std_radps * p.initial_yaw_rate_std_radps;
-    P_(kBias, kBias) += p.initial_gyro_bias_std_radps * p.initial_gyro_bias_std_radps;
+    if (p.use_wheel_yaw_rate)
+      P_(kBias, kBias) += p.initial_gyro_bias_std_radps * p.initial_gyro_bias_std_radps;
     S = H * P_ * H.transpose() + R;
     S_inv = S.inverse();
     result = MeasurementResult::kForced;

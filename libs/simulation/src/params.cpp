@@ -96,6 +96,7 @@ std::vector<std::string> OdometryParams::validate() const {
   Checker c("");
   c.positive(rate_hz, "rate_hz", kMaxRateHz);
   c.range(slip_noise_std_fraction, "slip_noise_std_fraction", 0.0, 0.5);
+  c.range(wheel_scale_error_std_fraction, "wheel_scale_error_std_fraction", 0.0, 0.2);
   c.merge(covariance.validate(), "covariance");
   return c.take();
 }

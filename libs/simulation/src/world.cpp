@@ -296,6 +296,7 @@ struct World::Impl {
   Eigen::Vector4d wheel_true_rad = Eigen::Vector4d::Zero();
   Eigen::Vector4d wheel_true_at_sample_rad = Eigen::Vector4d::Zero();
   Eigen::Vector4d wheel_encoder_rad = Eigen::Vector4d::Zero();
+  Eigen::Vector4d wheel_scale = Eigen::Vector4d::Ones();  // systematic encoder error per wheel
   std::int64_t odom_previous_ns = 0;
 
   // Scratch (kept to avoid allocating per scan / image).
@@ -779,7 +780,7 @@ struct World::Impl {
     const Eigen::Vector4d true_delta = wheel_true_rad - wheel_true_at_sample_rad;
     Eigen::Vector4d measured = true_delta;
     for (int i = 0; i < 4; ++i)
-      measured[i] *= 1.0 + p.slip_noise_std_fraction * noise.gaussian();
+      measured[i] *= wheel_scale[i] * (1.0 + p.slip_noise_std_fraction * noise.gaussian());
     wheel_encoder_rad += measured;
     wheel_true_at_sample_rad = wheel_true_rad;
     const kinematics::WheelSpeeds speeds = measured / dt;
@@ -902,6 +903,10 @@ World::World(const WorldParams& params, const RobotConfig& robot, maps::Occupanc
   w.imu_clock = makeClock(params.imu.rate_hz, 0.0, params.imu.enabled);
   w.odom_clock = makeClock(params.odometry.rate_hz, 0.0, params.odometry.enabled);
   w.gyro_bias = Eigen::Vector3d(0.0, 0.0, params.imu.initial_gyro_bias_radps);
+  if (params.odometry.wheel_scale_error_std_fraction > 0.0) {
+    for (int i = 0; i < 4; ++i)
+      w.wheel_scale[i] = 1.0 + params.odometry.wheel_scale_error_std_fraction * w.noise.gaussian();
+  }
   if (auto problems = w.scenarioProblems(scenario); !problems.empty()) {
     if (params.strict_scenario) {
       throw ScenarioError(

@@ -2,7 +2,7 @@
 // frame (velocities in the body frame), a constant-velocity model, and two measurements: the
 // wheel-odometry body twist (vx, vy measured, not assumed 0: Mecanum) and the IMU yaw rate
 // (wz + gyro_bias). gyro_bias is what is left of the IMU bias after the orientation filter's
-// still-time estimate; wheel wz observes it while moving.
+// still-time estimate; only with use_wheel_yaw_rate does wheel wz observe it while moving.
 //
 // Every update passes a Mahalanobis gate (chi-square threshold per measurement); rejections are
 // counted, and after max_consecutive_rejections in a row the measurement is taken anyway and the
@@ -29,7 +29,10 @@ struct OdometryEkfParams {
   // Measurement noise (standard deviations; a reported covariance is added to these floors).
   double wheel_linear_std_mps = 0.01;
   double wheel_angular_std_radps = 0.03;
-  bool use_wheel_yaw_rate = true;  // false: yaw rate from the IMU only (bias then unobserved)
+  // A Mecanum base's wheel yaw rate is systematically off (roller slip, effective radii), so by
+  // default the yaw rate comes from the IMU, whose bias the orientation filter learns at every
+  // stop; the bias state is then fixed at 0. true: fuse it, and the bias state learns from it.
+  bool use_wheel_yaw_rate = false;
   double imu_yaw_rate_std_radps = 0.005;
   // Mahalanobis gates (squared distance; chi-square, p = 0.001: 3 dof 16.27, 1 dof 10.83).
   double wheel_gate_chi2 = 16.27;

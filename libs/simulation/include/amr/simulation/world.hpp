@@ -74,6 +74,11 @@ struct OdometryParams {
   double rate_hz = 50.0;
   // Per wheel and per sample, the encoder sees its true rotation times (1 + N(0, std)).
   double slip_noise_std_fraction = 0.01;
+  // Systematic part (Mecanum rollers under load, wear, tyre pressure): each encoder also reads
+  // its wheel's rotation times (1 + e_i), e_i ~ N(0, std) drawn once per run from the seed, so
+  // the wheel odometry drifts in heading while driving straight, as a real Mecanum base does.
+  // 0 (default) draws nothing, so the random sequence of existing runs is unchanged.
+  double wheel_scale_error_std_fraction = 0.0;
   kinematics::OdometryParams covariance;  // growth of the reported pose covariance
   bool enabled = true;
 
