@@ -134,6 +134,21 @@ int ScanMerger::binOf(double x, double y) const {
   return static_cast<int>(i);
 }
 
+template <typename F>
+void ScanMerger::forBins(double x, double y, double half_width_m, F&& f) const {
+  const double r = std::hypot(x, y);
+  const double a = std::atan2(y, x);
+  // An offset lidar's rays do not fall one per bin as seen from the base: a ray fills every bin
+  // its footprint spans, so a wall at 1 m has no gaps between the rays (at most a few bins).
+  const double hw = r > 1e-6 ? std::min(half_width_m / r, 0.25) : 0.0;
+  const double scale = static_cast<double>(bins_) / kTwoPi;
+  const auto n = static_cast<long>(bins_);
+  const auto lo = static_cast<long>(std::floor((a - hw + kPi) * scale));
+  const auto hi = static_cast<long>(std::floor((a + hw + kPi) * scale));
+  for (long b = lo; b <= hi; ++b)
+    f(static_cast<std::size_t>(((b % n) + n) % n));
+}
+
 AddStatus ScanMerger::addScan(const geometry::LaserScanData& scan) {
   std::size_t index = 0;
   while (index < params_.lidars.size() && params_.lidars[index].frame_id != scan.frame_id)
@@ -164,6 +179,7 @@ AddStatus ScanMerger::addScan(const geometry::LaserScanData& scan) {
   const auto& sectors = params_.lidars[index].blocked_sectors_rad;
   s.rays.clear();
   const std::size_t n = scan.ranges_m.size();
+  const double half_inc = 0.5 * std::abs(scan.angle_increment_rad);
   for (std::size_t i = 0; i < n; ++i) {
     const float r = scan.ranges_m[i];
     const double a = wrap(scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad);
@@ -186,14 +202,16 @@ AddStatus ScanMerger::addScan(const geometry::LaserScanData& scan) {
       }
       ++c.rays_free;
       s.rays.push_back({dt, static_cast<float>(scan.range_max_m * ca),
-                        static_cast<float>(scan.range_max_m * sa), false});
+                        static_cast<float>(scan.range_max_m * sa),
+                        static_cast<float>(scan.range_max_m * half_inc), false});
       continue;
     }
     if (r < scan.range_min_m || r > scan.range_max_m) {
       ++c.rays_out_of_bounds;
       continue;
     }
-    s.rays.push_back({dt, static_cast<float>(r * ca), static_cast<float>(r * sa), true});
+    s.rays.push_back({dt, static_cast<float>(r * ca), static_cast<float>(r * sa),
+                      static_cast<float>(r * half_inc), true});
   }
   s.has = true;
   s.merged = false;
@@ -345,16 +363,21 @@ MergeStatus ScanMerger::merge(std::int64_t now_ns, const tf::TransformBuffer& tf
   std::fill(bin_free_.begin(), bin_free_.end(), 0);
   std::fill(bin_range_.begin(), bin_range_.end(), std::numeric_limits<float>::infinity());
   const auto out_max = static_cast<float>(params_.output_range_max_m);
-  auto addReturn = [&](const Eigen::Vector3d& p) {
+  auto addReturn = [&](const Eigen::Vector3d& p, double half_width_m) {
     out.points.push_back(
         {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
     const auto r = static_cast<float>(std::hypot(p.x(), p.y()));
-    const int b = binOf(p.x(), p.y());
-    if (r > out_max) {
-      bin_free_[static_cast<std::size_t>(b)] = 1;  // beyond what the output can say: free to it
+    if (r > out_max) {  // beyond what the output can say: free up to it
+      forBins(p.x(), p.y(), half_width_m, [&](std::size_t b) { bin_free_[b] = 1; });
       return;
     }
-    bin_range_[static_cast<std::size_t>(b)] = std::min(bin_range_[static_cast<std::size_t>(b)], r);
+    if (half_width_m <= 0.0) {
+      auto& slot = bin_range_[static_cast<std::size_t>(binOf(p.x(), p.y()))];
+      slot = std::min(slot, r);
+      return;
+    }
+    forBins(p.x(), p.y(), half_width_m,
+            [&](std::size_t b) { bin_range_[b] = std::min(bin_range_[b], r); });
   };
 
   std::vector<PlaneMap>& knots = knots_;
@@ -431,10 +454,10 @@ MergeStatus ScanMerger::merge(std::int64_t now_ns, const tf::TransformBuffer& tf
               applyPlane(knots[k + 1].linear, knots[k + 1].offset, ray.x, ray.y) * w;
         }
         if (ray.is_return) {
-          addReturn(p);
+          addReturn(p, ray.half_width_m);
         } else {
-          // Free ray: the bin its range_max end falls in may clear.
-          bin_free_[static_cast<std::size_t>(binOf(p.x(), p.y()))] = 1;
+          // Free ray: the bins its range_max end falls in may clear.
+          forBins(p.x(), p.y(), ray.half_width_m, [&](std::size_t b) { bin_free_[b] = 1; });
         }
       }
       s.merged = true;
@@ -464,7 +487,7 @@ MergeStatus ScanMerger::merge(std::int64_t now_ns, const tf::TransformBuffer& tf
         ++out_of_band;
         continue;
       }
-      addReturn(out_cam * pc);
+      addReturn(out_cam * pc, 0.0);  // dense: one bin per point
     }
     if (!s.counted) c.pixels_out_of_band += out_of_band;
     s.counted = true;

@@ -41,10 +41,10 @@ struct ScanMergerParams {
   std::vector<LidarConfig> lidars;            // at least one lidar or camera
   std::vector<std::string> camera_frames;     // depth optical frames (z forward, x right, y down)
 
-  double bin_size_rad = 0.00872664626;  // 0.5 deg; the output has round(2 pi / bin) bins
-  double output_range_min_m = 0.0;      // reported in the scan; points closer are kept
-  double output_range_max_m = 12.0;     // reported; a "+inf" bin is free up to here
-  double max_age_s = 0.5;               // an input older than this (vs now) is left out
+  double bin_size_rad = 0.017453292519943295;  // 1 deg (the A1's step; finer bins leave gaps)
+  double output_range_min_m = 0.0;             // reported in the scan; points closer are kept
+  double output_range_max_m = 12.0;            // reported; a "+inf" bin is free up to here
+  double max_age_s = 0.5;                      // an input older than this (vs now) is left out
   bool deskew = true;  // false: every ray of a scan with the pose at its last ray (comparison)
   double deskew_step_s = 0.01;  // odometry looked up at this spacing, lerp between
   // When the output stamp is newer than the newest odometry, merge() waits (NotReady) this long
@@ -187,6 +187,7 @@ class ScanMerger {
     float dt_s;  // from the scan stamp
     float x;     // the return, or the range_max end of a free ray, lidar frame
     float y;
+    float half_width_m;  // of the beam at that range (range * increment / 2): bins it covers
     bool is_return;
   };
   struct LidarState {
@@ -212,6 +213,9 @@ class ScanMerger {
   };
 
   int binOf(double x, double y) const;
+  // Every bin the beam footprint (half width `half_width_m` at p) covers, seen from the base.
+  template <typename F>
+  void forBins(double x, double y, double half_width_m, F&& f) const;
 
   ScanMergerParams params_;
   std::size_t bins_ = 0;
