@@ -1,3 +1,4 @@
-# Cost of one odometry EKF update and one IMU sample through the orientation filter (issue 11).
-amr_add_bench(amr_bench_odom_fusion SOURCES bench_odom_fusion.cpp
-  DEPS amr::amr_fusion benchmark::benchmark benchmark::benchmark_main)
+# Cost of one scan-fusion merge (two 360-beam scans + two 160x120 depth images) on simulated data.
+amr_add_bench(amr_bench_fusion SOURCES bench_scan_fusion.cpp
+  DEPS amr::amr_fusion amr::amr_harness amr::amr_robot_model benchmark::benchmark
+       benchmark::benchmark_main)
