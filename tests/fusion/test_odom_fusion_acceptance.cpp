@@ -90,12 +90,9 @@ Errors drive(std::uint64_t seed) {
   config.wheel_odom_tf = false;
   config.world.lidar.enabled = false;  // this test needs only the IMU and the encoders
   config.world.camera.enabled = false;
-  // Gyro bias and per-sample encoder slip stay on at the simulator's defaults; a Mecanum
-  // base's encoders are also systematically off (rollers under load): 2 % per wheel.
-  config.world.odometry.wheel_scale_error_std_fraction = 0.02;
-  // The gyro bias walks at a BMI055's steady-temperature rate; the simulator's default (2e-4)
-  // is a warming-up sensor, whose bias changes faster than any stop can follow.
-  config.world.imu.gyro_bias_walk_std_radps_sqrt_s = 3e-5;
+  // The simulator's defaults, as the issue asks: gyro bias (initial 0.002 rad/s, walking at a
+  // BMI055's steady-temperature rate), per-sample encoder slip and the per-wheel scale error of
+  // a Mecanum base (2 %) are all on.
   Harness h(config);
   const geometry::Pose2 start = h.world().truth().pose;
   auto stage = std::make_shared<OdomFusionStage>(OdomFusionParams{});

@@ -59,7 +59,9 @@ struct ImuParams {
   double gyro_noise_std_radps = 0.003;
   // Gyro bias: first-order Gauss-Markov (a random walk pulled back with time constant
   // gyro_bias_time_constant_s), clamped to +-gyro_bias_limit_radps, so it drifts but stays bounded.
-  double gyro_bias_walk_std_radps_sqrt_s = 2e-4;
+  // 3e-5 rad/s/sqrt(s): a consumer MEMS gyro (BMI055) at steady temperature, a few tens of
+  // deg/h over minutes; 2e-4 (the old default) drifted ~300 deg/h within a minute.
+  double gyro_bias_walk_std_radps_sqrt_s = 3e-5;
   double gyro_bias_time_constant_s = 600.0;
   double gyro_bias_limit_radps = 0.02;
   double initial_gyro_bias_radps = 0.002;  // on z
@@ -77,8 +79,8 @@ struct OdometryParams {
   // Systematic part (Mecanum rollers under load, wear, tyre pressure): each encoder also reads
   // its wheel's rotation times (1 + e_i), e_i ~ N(0, std) drawn once per run from the seed, so
   // the wheel odometry drifts in heading while driving straight, as a real Mecanum base does.
-  // 0 (default) draws nothing, so the random sequence of existing runs is unchanged.
-  double wheel_scale_error_std_fraction = 0.0;
+  // 2 % by default: what a Mecanum base's wheel odometry shows in heading; 0 draws nothing.
+  double wheel_scale_error_std_fraction = 0.02;
   kinematics::OdometryParams covariance;  // growth of the reported pose covariance
   bool enabled = true;
 
