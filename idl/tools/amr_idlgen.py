@@ -64,7 +64,8 @@ def parse(path, rel):
     cm = re.search(r"module\s+(\w+)_Constants\s*\{(.*?)\}\s*;", body, re.S)
     if cm:
         for c in re.finditer(r"const\s+(\w+)\s+(\w+)\s*=\s*([^;]+);", cm.group(2)):
-            consts.append((PRIM_C[c.group(1)], c.group(2), c.group(3).strip()))
+            # A leading underscore escapes an IDL keyword (PointField's INT8): not part of the name.
+            consts.append((PRIM_C[c.group(1)], c.group(2).removeprefix("_"), c.group(3).strip()))
         body = body[:cm.start()] + body[cm.end():]
     sm = re.search(r"struct\s+(\w+)_\s*\{(.*?)\}\s*;", body, re.S)
     if not sm:

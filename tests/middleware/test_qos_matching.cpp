@@ -51,6 +51,7 @@ std::map<std::string, Expectation> expectations() {
       {"scan_front", sensor},
       {"scan_rear", sensor},
       {"scan", sensor},
+      {"scan_points", sensor},
       {"imu", sensor},
       {"camera_front/depth/image_rect_raw", sensor},
       {"camera_front/depth/camera_info", sensor},

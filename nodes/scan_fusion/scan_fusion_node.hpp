@@ -1,0 +1,91 @@
+// amr_scan_fusion: the lidars (any list of scan topics) and the depth cameras merged into one
+// 360-degree /scan and /scan_points in base_footprint by amr_fusion's ScanMerger, once per
+// completed lidar revolution. A missing or stale input is left out and named on /diagnostics.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "amr/fusion/scan_merger.hpp"
+#include "amr/msg/types.hpp"
+#include "amr/runtime/diagnostics.hpp"
+#include "amr/runtime/node.hpp"
+#include "amr/tf/transform_buffer.hpp"
+#include "amr/tf_ros/transform_listener.hpp"
+#include "conversions.hpp"
+
+namespace amr::scan_fusion {
+
+class ScanFusion {
+ public:
+  struct Params {
+    std::vector<std::string> scan_topics{"scan_front", "scan_rear"};
+    std::vector<std::string> lidar_frames{"lidar_front", "lidar_rear"};
+    std::vector<std::string> depth_topics{"camera_front/depth/image_rect_raw",
+                                          "camera_rear/depth/image_rect_raw"};
+    std::vector<std::string> camera_info_topics{"camera_front/depth/camera_info",
+                                                "camera_rear/depth/camera_info"};
+    std::vector<std::string> camera_frames{"camera_front_depth_optical_frame",
+                                           "camera_rear_depth_optical_frame"};
+    std::string robot_description_file = "config/robot/scout_mini.urdf";
+    std::vector<double> blocked_sectors_deg;  // empty: from the URDF; else [from, to, ...]
+    double blocked_margin_deg = 2.0;          // added each side (lidar brackets, A1 step)
+    std::string base_frame = "base_footprint";
+    std::string odom_frame = "odom";
+    double bin_size_rad = 0.017453292519943295;
+    double range_max_m = 12.0;
+    double max_age_s = 0.5;
+    bool deskew = true;
+    double deskew_step_s = 0.01;
+    double transform_wait_s = 0.1;
+    std::int32_t depth_decimation = 2;
+    double depth_min_height_m = 0.03;
+    double depth_max_height_m = 1.0;
+    double depth_range_max_m = 3.0;
+    double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
+    std::vector<std::string> validate() const;
+  };
+
+  static void declareParams(params::Registry& r, Params& p);
+  ScanFusion(Node& node, const Params& p);
+
+ private:
+  struct InputStats {
+    std::string topic;  // resolved
+    std::int64_t last_rx_ns = 0;
+    std::uint64_t window_count = 0;
+    std::uint64_t no_camera_info = 0;  // images before any CameraInfo
+    std::uint64_t bad_encoding = 0;    // not 16UC1, or a step that does not fit
+  };
+
+  void onScan(std::size_t lidar, const msg::LaserScan& m);
+  void onImage(std::size_t camera, const msg::Image& m);
+  void tryMerge();
+  void reportInput(std::size_t input, DiagnosticStatusBuilder& s);
+  void reportOutput(DiagnosticStatusBuilder& s);
+
+  Node& node_;
+  Params p_;
+  tf::TransformBuffer buffer_;
+  tf_ros::TransformListener listener_;
+  fusion::ScanMerger merger_;
+  fusion::MergeOutput out_;
+  std::vector<InputStats> stats_;  // lidars, then cameras (as the merger's inputs)
+  std::vector<std::optional<fusion::CameraIntrinsics>> intrinsics_;
+  geometry::LaserScanData scan_scratch_;
+  std::vector<std::uint16_t> depth_scratch_;
+  msg::LaserScan scan_msg_{};
+  PointCloudMessage cloud_msg_;
+  std::uint64_t published_ = 0;
+  std::uint64_t window_published_ = 0;
+  std::shared_ptr<dds::Publisher<msg::LaserScan>> scan_pub_;
+  std::shared_ptr<dds::Publisher<msg::PointCloud2>> points_pub_;
+  std::vector<std::shared_ptr<dds::Subscription<msg::LaserScan>>> scan_subs_;
+  std::vector<std::shared_ptr<dds::Subscription<msg::Image>>> image_subs_;
+  std::vector<std::shared_ptr<dds::Subscription<msg::CameraInfo>>> info_subs_;
+  DiagnosticsUpdater diagnostics_;
+};
+
+}  // namespace amr::scan_fusion
