@@ -80,9 +80,18 @@ namespace profile {
 
 // Sensors: readers are best effort (a late scan is worthless; matches SensorDataQoS and default
 // writers alike), writers reliable so that default-QoS readers (`ros2 topic echo`) match too.
-// A reliable keep-last writer never blocks; best-effort readers get no retransmissions.
+// Best-effort readers get no resends. A reliable writer blocks (up to the 100 ms max blocking
+// time) once a slow reliable reader leaves more unacknowledged bytes than Cyclone's WhcHigh
+// (500 kB): depth x sample size stays far below that for scans, IMU and camera_info.
 inline TopicQos sensor(int32_t depth = 5) {
   return {qos::state(depth), qos::sensor(depth)};
+}
+
+// Images: best effort both ways. Two 848x480 depth frames are 1.6 MB: a reliable writer would
+// block the camera's executor behind one slow reliable reader (an echo over Wi-Fi). RViz and
+// image tools subscribe images best effort; `ros2 topic echo` adapts to the writers.
+inline TopicQos image(int32_t depth = 2) {
+  return {qos::sensor(depth), qos::sensor(depth)};
 }
 
 // Commands: keep last 1 both ways. Our writers offer a liveliness lease so that a receiver
