@@ -45,6 +45,8 @@ struct Expectation {
 // The promise of docs/topics.md, topic by topic.
 std::map<std::string, Expectation> expectations() {
   const Expectation sensor{{"default", "sensor_data"}, {"default", "sensor_data"}};
+  // Images are best effort on both sides (a reliable image writer could block the camera).
+  const Expectation image{{"default", "sensor_data"}, {"sensor_data"}};
   const Expectation state{{"default"}, {"default", "sensor_data"}};
   const Expectation latched{{"latched"}, {"latched", "default", "sensor_data"}};
   return {
@@ -53,9 +55,9 @@ std::map<std::string, Expectation> expectations() {
       {"scan", sensor},
       {"scan_points", sensor},
       {"imu", sensor},
-      {"camera_front/depth/image_rect_raw", sensor},
+      {"camera_front/depth/image_rect_raw", image},
       {"camera_front/depth/camera_info", sensor},
-      {"camera_rear/depth/image_rect_raw", sensor},
+      {"camera_rear/depth/image_rect_raw", image},
       {"camera_rear/depth/camera_info", sensor},
       {"odom", state},
       {"joint_states", sensor},

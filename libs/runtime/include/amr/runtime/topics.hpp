@@ -34,9 +34,9 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kScan, LaserScan, "scan", sensor()) /* fused 360 degree scan */                             \
   X(kScanPoints, PointCloud2, "scan_points", sensor(5)) /* the fused returns, x y z */          \
   X(kImu, Imu, "imu", sensor(20))                                                               \
-  X(kDepthFront, Image, "camera_front/depth/image_rect_raw", sensor(2))                         \
+  X(kDepthFront, Image, "camera_front/depth/image_rect_raw", image(2))                          \
   X(kDepthFrontInfo, CameraInfo, "camera_front/depth/camera_info", sensor(2))                   \
-  X(kDepthRear, Image, "camera_rear/depth/image_rect_raw", sensor(2))                           \
+  X(kDepthRear, Image, "camera_rear/depth/image_rect_raw", image(2))                            \
   X(kDepthRearInfo, CameraInfo, "camera_rear/depth/camera_info", sensor(2))                     \
   /* Robot state; joint_states is read best effort, as robot_state_publisher does */           \
   X(kOdom, Odometry, "odom", state(10))                                                         \
