@@ -60,6 +60,7 @@ std::map<std::string, Expectation> expectations() {
       {"camera_rear/depth/image_rect_raw", image},
       {"camera_rear/depth/camera_info", sensor},
       {"odom", state},
+      {"odometry/filtered", state},
       {"joint_states", sensor},
       {"tf", state},
       {"tf_static", latched},

@@ -40,6 +40,7 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kDepthRearInfo, CameraInfo, "camera_rear/depth/camera_info", sensor(2))                     \
   /* Robot state; joint_states is read best effort, as robot_state_publisher does */           \
   X(kOdom, Odometry, "odom", state(10))                                                         \
+  X(kOdometryFiltered, Odometry, "odometry/filtered", state(10)) /* amr_odom_fusion */          \
   X(kJointStates, JointState, "joint_states", sensor(10))                                       \
   X(kTf, TFMessage, "tf", state(100))                                                           \
   X(kTfStatic, TFMessage, "tf_static", latched())                                               \
