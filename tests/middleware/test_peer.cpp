@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "amr/dds/sequence.hpp"
@@ -23,6 +24,7 @@ class TestPeer {
     std::string topic = "test_scan";
     double rate_hz = 20.0;
     double timeout_s = 20.0;
+    double shutdown_hang_s = 0.0;  // a stuck shutdown, for the second-signal test
     std::vector<std::string> validate() const {
       std::vector<std::string> errors;
       if (mode != "scan-pub" && mode != "scan-sub" && mode != "grid-pub" && mode != "grid-sub" &&
@@ -40,6 +42,11 @@ class TestPeer {
               {.description = "publish rate", .unit = "Hz", .min = 0.1, .max = 1000.0});
     r.declare("timeout_s", p.timeout_s,
               {.description = "give up after", .unit = "s", .min = 0.1, .max = 600.0});
+    r.declare("shutdown_hang_s", p.shutdown_hang_s,
+              {.description = "sleep this long when shutting down",
+               .unit = "s",
+               .min = 0.0,
+               .max = 600.0});
   }
 
   TestPeer(amr::Node& node, const Params& p) : node_(node), params_(p) {
@@ -79,6 +86,14 @@ class TestPeer {
       });
     }
   }
+  ~TestPeer() {
+    if (params_.shutdown_hang_s > 0.0) {
+      node_.log().info("shutdown hangs for {} s", params_.shutdown_hang_s);
+      std::this_thread::sleep_for(std::chrono::duration<double>(params_.shutdown_hang_s));
+    }
+  }
+  TestPeer(const TestPeer&) = delete;
+  TestPeer& operator=(const TestPeer&) = delete;
 
  private:
   void publishScan() {

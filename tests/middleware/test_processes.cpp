@@ -111,6 +111,25 @@ TEST(Processes, EveryShutdownSignalEndsANodeCleanly) {
   }
 }
 
+// A second signal while the clean shutdown hangs ends the node at once (128 + N).
+TEST(Processes, SecondSignalDuringAHangingShutdownExitsAtOnce) {
+  amr::test::useOwnDomain();
+  ChildProcess node(peer(),
+                    {"--name", amr::test::unique("hang"), "--param", "mode:=grid-pub", "--param",
+                     "topic:=" + amr::test::unique("hang"), "--param", "shutdown_hang_s:=60"});
+  ASSERT_TRUE(node.waitForOutput("grid published", 20s)) << node.output();
+  node.signal(SIGTERM);
+  ASSERT_TRUE(node.waitForOutput("shutdown hangs", 10s)) << node.output();
+  const auto second = std::chrono::steady_clock::now();
+  node.signal(SIGINT);
+  const auto code = node.wait(10s);
+  ASSERT_TRUE(code) << node.output();
+  EXPECT_EQ(*code, 130) << node.output();
+  EXPECT_LT(std::chrono::steady_clock::now() - second, 5s);
+  EXPECT_NE(node.output().find("received SIGINT again during shutdown"), std::string::npos)
+      << node.output();
+}
+
 TEST(Processes, BadParameterFilesExitWithCode2) {
   struct Case {
     std::string file;

@@ -88,4 +88,24 @@ TEST(NodePost, PostsAfterShutdownAreDropped) {
   EXPECT_EQ(ran, 0);
 }
 
+// Shutdown requested by another thread while spinOnce waits: that cycle runs nothing more
+// (no posted callable, timer or hook), and returns false at once.
+TEST(NodePost, ShutdownDuringAWaitRunsNothingMore) {
+  auto node = amr::test::makeNode("post_shutdown_wait");
+  std::atomic<int> hooks{0};
+  std::atomic<int> ran{0};
+  node->addSpinHook([&] { ++hooks; });
+  std::thread worker([&] {
+    std::this_thread::sleep_for(200ms);
+    node->requestShutdown();
+    EXPECT_FALSE(node->post([&] { ++ran; }));
+  });
+  const auto start = Clock::now();
+  EXPECT_FALSE(node->spinOnce(5s));
+  EXPECT_LT(Clock::now() - start, 3s);  // woken by the shutdown, not the 5 s timeout
+  worker.join();
+  EXPECT_EQ(hooks.load(), 0);
+  EXPECT_EQ(ran.load(), 0);
+}
+
 }  // namespace

@@ -253,13 +253,17 @@ bool Node::spinOnce(Duration timeout) {
   }
   if (runtime_.use_sim_time) wait = std::min(wait, kSimTimeWait);
   const auto& triggered = waitset_->wait(wait);
+  // Shutdown requested while waiting (another thread, a signal): nothing more runs, as
+  // post() promises for queued callables.
+  if (!ok()) return false;
   // Copy: callbacks may create subscriptions, which changes the waitset's vectors.
   ready_.assign(triggered.begin(), triggered.end());
   // Reset the wake-up before draining the posted queue: a post() from now on triggers it again,
   // so the next wait returns at once instead of leaving the callable queued.
   (void)wakeup_->takeTriggered();
   for (dds::Waitable* w : ready_)
-    w->process();  // never throws: subscriptions contain their callbacks
+    w->process();           // never throws: subscriptions contain their callbacks
+  if (!ok()) return false;  // a callback requested shutdown
   runPosted();
   checkSystemClockJump();
   runDueTimers();

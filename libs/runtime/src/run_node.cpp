@@ -86,14 +86,21 @@ int runWithSignals(NodeOptions options, RuntimeParams runtime,
   std::atomic<bool> done{false};
   std::thread waiter([&] {
     const timespec poll_interval{0, 100'000'000};
+    bool shutting_down = false;
     while (!done.load()) {
       siginfo_t info{};
       const int sig = sigtimedwait(&signals, &info, &poll_interval);
-      if (sig > 0) {
+      if (sig <= 0) continue;
+      if (!shutting_down) {
         node->log().info("received {}, shutting down", signalName(sig));
         node->requestShutdown();
-        return;
+        shutting_down = true;
+        continue;
       }
+      // A second signal while the clean shutdown hangs (a stuck callback or driver): the user
+      // insists, so exit now, as a shell would report the signal.
+      node->log().warn("received {} again during shutdown: exiting at once", signalName(sig));
+      std::_Exit(128 + sig);
     }
   });
 
