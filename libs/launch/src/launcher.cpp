@@ -71,6 +71,25 @@ void closeFrom(int first) {
     ::close(static_cast<int>(fd));
 }
 
+// Marks every descriptor from `first` on close-on-exec. Async-signal-safe (runs after fork).
+void markCloexecFrom(int first) {
+#ifdef SYS_close_range
+  if (::syscall(SYS_close_range, static_cast<unsigned>(first), ~0U, 4U /* CLOSE_RANGE_CLOEXEC */) ==
+      0) {
+    return;
+  }
+#endif
+  rlimit lim{};
+  const rlim_t top =
+      ::getrlimit(RLIMIT_NOFILE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY ? lim.rlim_cur : 65536;
+  for (rlim_t fd = static_cast<rlim_t>(first); fd < top; ++fd) {
+    const int flags = ::fcntl(static_cast<int>(fd), F_GETFD);
+    if (flags >= 0 && (flags & FD_CLOEXEC) == 0) {
+      ::fcntl(static_cast<int>(fd), F_SETFD, flags | FD_CLOEXEC);
+    }
+  }
+}
+
 // One message to the guard: node `slot` now runs in process group `pgid` (0: none any more).
 struct GuardMessage {
   std::int32_t slot = 0;
@@ -99,8 +118,10 @@ double monotonicSeconds() {
   act.sa_handler = SIG_DFL;
   for (int sig = 1; sig < NSIG; ++sig)
     ::sigaction(sig, &act, nullptr);
+  // SIGTERM too: systemd signals the whole cgroup on stop, and the guard must stay until the
+  // launcher has stopped the nodes (it acts on the socket's EOF only; SIGKILL still ends it).
   act.sa_handler = SIG_IGN;
-  for (int sig : {SIGINT, SIGHUP, SIGQUIT, SIGPIPE})
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE})
     ::sigaction(sig, &act, nullptr);
   sigset_t none;
   sigemptyset(&none);
@@ -199,9 +220,9 @@ bool isExecutableFile(const std::filesystem::path& p) {
   }
   ++stage;
   // Descriptors the embedding process opened without O_CLOEXEC must not leak into nodes.
-#ifdef SYS_close_range
-  ::syscall(SYS_close_range, 3U, ~0U, 4U /* CLOSE_RANGE_CLOEXEC */);
-#endif
+  // CLOSE_RANGE_CLOEXEC needs Linux 5.11; the Jetsons' L4T 5.10 kernel gets the fcntl loop.
+  // (They are closed on exec, not now: the guard's socket must stay open until then.)
+  markCloexecFrom(3);
   ::execve(path, argv, envp);
   fail(stage);
   ::_exit(kExitStartFailure);  // not reached
