@@ -72,6 +72,8 @@ class ChildProcess {
   pid_t pid() const { return pid_; }
   void signal(int sig) { ::kill(pid_, sig); }
 
+  // True when the process ended by a signal it did not handle (wait() then says 128 + N too).
+  bool killedBySignal() const { return killed_by_signal_; }
   // Exit code (or 128 + signal) once the process ended within `timeout`, else nullopt.
   std::optional<int> wait(std::chrono::milliseconds timeout) {
     if (exited_) return code_;
@@ -82,6 +84,7 @@ class ChildProcess {
       if (r == pid_) {
         exited_ = true;
         code_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        killed_by_signal_ = WIFSIGNALED(st);
         return code_;
       }
       if (std::chrono::steady_clock::now() >= end) return std::nullopt;
@@ -110,6 +113,7 @@ class ChildProcess {
   pid_t pid_ = -1;
   bool exited_ = false;
   int code_ = -1;
+  bool killed_by_signal_ = false;
   std::string output_path_;
 };
 

@@ -7,10 +7,13 @@ target_compile_definitions(amr_interop_peer PRIVATE
   AMR_INTEROP_DDS_CONFIG="${AMR_CONFIG_DIR}/dds/loopback.xml")
 amr_set_warnings(amr_interop_peer)
 
+# SERIAL: the base case asserts the issue's wall-clock acceptance bounds (0.5 s, 0.3 s), which a
+# loaded 2-core CI machine running other tests beside it could break (about 16 s in all).
 amr_add_test(test_interop
   SOURCES test_interop.cpp
   DEPS amr::amr_io
-  TIMEOUT 180)
+  TIMEOUT 180
+  SERIAL)
 target_include_directories(test_interop PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_interop amr_interop_peer amr_mecanum_base amr_simulator
                  amr_robot_state_publisher amr_scan_monitor amr)

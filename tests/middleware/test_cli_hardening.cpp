@@ -93,20 +93,23 @@ TEST(CliHardening, EchoTimeoutReportsTheTimeWaited) {
   EXPECT_EQ(r.code, 1) << r.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.output, m, std::regex(R"(waited ([0-9.]+) s)"))) << r.output;
+  // The reported time is the time waited: at least the timeout, at most the command's run.
   const double reported = std::stod(m[1]);
-  EXPECT_NEAR(reported, 1.0, 0.15) << r.output;
-  EXPECT_LE(reported, took + 0.05);
+  EXPECT_GE(reported, 0.95) << r.output;
+  EXPECT_LE(reported, took + 0.05) << r.output;
 }
 
 TEST(CliHardening, CtrlCIsExit130WithNoFalseClaim) {
   amr::test::useOwnDomain();
   {
     ChildProcess echo(amrCli(), {"topic", "echo", "/nonexistent"});
-    std::this_thread::sleep_for(800ms);
+    std::this_thread::sleep_for(1500ms);  // its handler is installed first thing
     echo.signal(SIGINT);
     const auto code = echo.wait(10s);
     ASSERT_TRUE(code) << echo.output();
     EXPECT_EQ(*code, 130) << echo.output();
+    // 130 from the CLI's own exit, not from dying of the signal unhandled.
+    EXPECT_FALSE(echo.killedBySignal()) << echo.output();
     EXPECT_EQ(echo.output().find("no publisher"), std::string::npos) << echo.output();
     EXPECT_EQ(echo.output().find("86400"), std::string::npos) << echo.output();
   }
@@ -117,6 +120,7 @@ TEST(CliHardening, CtrlCIsExit130WithNoFalseClaim) {
     const auto code = pub.wait(10s);
     ASSERT_TRUE(code) << pub.output();
     EXPECT_EQ(*code, 130) << pub.output();
+    EXPECT_FALSE(pub.killedBySignal()) << pub.output();
   }
 }
 
