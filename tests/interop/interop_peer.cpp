@@ -23,6 +23,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -154,7 +155,28 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  dds_entity_t topic(const std::string& ros_name, const dds_topic_descriptor_t* desc) const {
+  const dds_topic_descriptor_t* withoutTypeInformation(const dds_topic_descriptor_t* d) {
+    stripped_.push_back(std::make_unique<dds_topic_descriptor_t>(
+        dds_topic_descriptor_t{d->m_size,
+                               d->m_align,
+                               d->m_flagset & ~DDS_TOPIC_XTYPES_METADATA,
+                               d->m_nkeys,
+                               d->m_typename,
+                               d->m_keys,
+                               d->m_nops,
+                               d->m_ops,
+                               d->m_meta,
+                               {nullptr, 0},
+                               {nullptr, 0},
+                               d->restrict_data_representation}));
+    return stripped_.back().get();
+  }
+
+  // rmw_cyclonedds registers its own serializer, which carries no XTypes type information, so
+  // Cyclone matches a ROS 2 endpoint by type name alone. The peer does the same: the idlc
+  // descriptor without its TypeInformation/TypeMapping.
+  dds_entity_t topic(const std::string& ros_name, const dds_topic_descriptor_t* idlc_desc) {
+    const dds_topic_descriptor_t* desc = withoutTypeInformation(idlc_desc);
     const std::string name = ddsTopicName(ros_name);
     const dds_entity_t t = dds_create_topic(participant_, desc, name.c_str(), nullptr, nullptr);
     if (t < 0) fail("dds_create_topic " + name, t);
@@ -188,6 +210,7 @@ class Participant {
   dds_domainid_t domain_id_ = 0;
   dds_entity_t domain_ = 0;
   dds_entity_t participant_ = 0;
+  std::vector<std::unique_ptr<dds_topic_descriptor_t>> stripped_;  // outlive the topics
 };
 
 // ---- Arguments ---------------------------------------------------------------------------------
