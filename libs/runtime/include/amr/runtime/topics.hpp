@@ -32,7 +32,7 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kScanFront, LaserScan, "scan_front", sensor())                                              \
   X(kScanRear, LaserScan, "scan_rear", sensor())                                                \
   X(kScan, LaserScan, "scan", sensor()) /* fused 360 degree scan */                             \
-  X(kScanPoints, PointCloud2, "scan_points", sensor(5)) /* the fused returns, x y z */          \
+  X(kScanPoints, PointCloud2, "scan_points", sensor(2)) /* the fused returns, x y z */          \
   X(kImu, Imu, "imu", sensor(20))                                                               \
   X(kDepthFront, Image, "camera_front/depth/image_rect_raw", image(2))                          \
   X(kDepthFrontInfo, CameraInfo, "camera_front/depth/camera_info", sensor(2))                   \
