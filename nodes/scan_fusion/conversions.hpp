@@ -38,6 +38,19 @@ inline fusion::CameraIntrinsics fromMsg(const msg::CameraInfo& m) {
 
 enum class ImageStatus { kOk, kUnsupportedEncoding, kBadStep };
 
+/// A depth image as the node holds it in its tf filter (the DDS sample is only a loan), with the
+/// CameraInfo that was the latest when it arrived.
+struct DepthFrame {
+  std::string frame_id;
+  std::int64_t stamp_ns = 0;
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint16_t> depth_mm;
+  fusion::CameraIntrinsics intrinsics;
+
+  fusion::DepthImageView view() const { return {frame_id, stamp_ns, width, height, depth_mm}; }
+};
+
 /// A 16UC1 image (depth in mm) into `depth_mm` (host order); 32FC1 and others are refused.
 inline ImageStatus fromMsg(const msg::Image& m, std::vector<std::uint16_t>& depth_mm) {
   if (dds::view(m.encoding) != "16UC1" && dds::view(m.encoding) != "mono16")

@@ -1,9 +1,11 @@
 #include "scan_fusion_node.hpp"
 
-#include <chrono>
 #include <cmath>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "amr/robot_model/blocked_sectors.hpp"
 #include "amr/robot_model/robot_model.hpp"
@@ -16,7 +18,7 @@ namespace amr::scan_fusion {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr std::chrono::milliseconds kRetryPeriod{10};  // a merge waiting for odometry
+constexpr double kMaxScanSpanS = 10.0;  // the merger refuses a longer ray span as malformed
 
 // [from, to] with a margin each side, clipped to [-pi, pi].
 void addSector(std::vector<fusion::AngularSector>& out, double from, double to, double margin) {
@@ -68,7 +70,9 @@ fusion::ScanMergerParams mergerParams(const ScanFusion::Params& p) {
   m.max_age_s = p.max_age_s;
   m.deskew = p.deskew;
   m.deskew_step_s = p.deskew_step_s;
-  m.transform_wait_s = p.transform_wait_s;
+  // The tf filters deliver a scan only once odom -> base reaches its last ray, so the output
+  // stamp (the newest last ray) is always covered: never wait (a clamp would be counted).
+  m.transform_wait_s = 0.0;
   m.depth_decimation = p.depth_decimation;
   m.depth_min_height_m = p.depth_min_height_m;
   m.depth_max_height_m = p.depth_max_height_m;
@@ -103,6 +107,13 @@ std::vector<std::string> ScanFusion::Params::validate() const {
     errors.emplace_back("robot_description_file is empty and no blocked_sectors_deg given");
   if (depth_min_height_m >= depth_max_height_m)
     errors.emplace_back("depth_min_height_m must be below depth_max_height_m");
+  if (filter_queue_size < 1) errors.emplace_back("filter_queue_size must be >= 1");
+  if (!std::isfinite(filter_timeout_s) || filter_timeout_s <= 0.0)
+    errors.emplace_back("filter_timeout_s must be > 0");
+  else if (filter_timeout_s > max_age_s)
+    errors.emplace_back(
+        "filter_timeout_s must not exceed max_age_s (a message held longer is stale when it is "
+        "merged)");
   return errors;
 }
 
@@ -150,12 +161,17 @@ void ScanFusion::declareParams(params::Registry& r, Params& p) {
              .unit = "s",
              .min = 1e-3,
              .max = 0.5});
-  r.declare("transform_wait_s", p.transform_wait_s,
-            {.description = "wait this long for odometry at the output stamp, then use the "
-                            "newest (counted as motion_clamped)",
+  r.declare("filter_queue_size", p.filter_queue_size,
+            {.description = "messages held per input topic until their transforms arrive; when "
+                            "full the oldest is dropped (dropped_queue_full)",
+             .min = 1.0,
+             .max = 1000.0});
+  r.declare("filter_timeout_s", p.filter_timeout_s,
+            {.description = "how long a message waits for base_frame and odom_frame at its "
+                            "first and last ray before it is dropped (node clock; <= max_age_s)",
              .unit = "s",
-             .min = 0.0,
-             .max = 2.0});
+             .min = 0.001,
+             .max = 10.0});
   r.declare("depth_decimation", p.depth_decimation,
             {.description = "use every n-th depth row and column", .min = 1.0, .max = 64.0});
   r.declare("depth_min_height_m", p.depth_min_height_m,
@@ -191,25 +207,33 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
       diagnostics_(node, p.diagnostics_period_s, "scan_fusion") {
   scan_pub_ = node.createPublisher(topics::kScan);
   points_pub_ = node.createPublisher(topics::kScanPoints);
+  const auto filterParams = [&p] {
+    return tf::MessageFilterParams{.target_frames = {p.base_frame, p.odom_frame},
+                                   .queue_size = static_cast<std::size_t>(p.filter_queue_size),
+                                   .timeout_s = p.filter_timeout_s};
+  };
   for (std::size_t i = 0; i < p.scan_topics.size(); ++i) {
     stats_.push_back({node.resolveTopic(p.scan_topics[i])});
-    scan_subs_.push_back(node.createSubscription<msg::LaserScan>(
+    scan_filters_.push_back(std::make_unique<ScanFilter>(
+        node, listener_, filterParams(),
+        [this, i](geometry::LaserScanData& scan) { onScan(i, scan); }));
+    scan_subs_.push_back(scan_filters_.back()->subscribe<msg::LaserScan>(
         p.scan_topics[i], topics::kScanFront.qos.reader,
-        [this, i](const msg::LaserScan& m, const dds::SampleInfo&) { onScan(i, m); }));
+        [this, i](const msg::LaserScan& m) { return fromScan(i, m); }));
   }
   for (std::size_t i = 0; i < p.depth_topics.size(); ++i) {
     stats_.push_back({node.resolveTopic(p.depth_topics[i])});
-    image_subs_.push_back(node.createSubscription<msg::Image>(
+    depth_filters_.push_back(std::make_unique<DepthFilter>(
+        node, listener_, filterParams(), [this, i](DepthFrame& frame) { onDepth(i, frame); }));
+    image_subs_.push_back(depth_filters_.back()->subscribe<msg::Image>(
         p.depth_topics[i], topics::kDepthFront.qos.reader,
-        [this, i](const msg::Image& m, const dds::SampleInfo&) { onImage(i, m); }));
+        [this, i](const msg::Image& m) { return fromImage(i, m); }));
     info_subs_.push_back(node.createSubscription<msg::CameraInfo>(
         p.camera_info_topics[i], topics::kDepthFrontInfo.qos.reader,
         [this, i](const msg::CameraInfo& m, const dds::SampleInfo&) {
           intrinsics_[i] = fromMsg(m);
         }));
   }
-  // A merge that waits for odometry at its stamp is retried until transform_wait_s.
-  node.createTimer(kRetryPeriod, [this] { tryMerge(); });
   for (std::size_t i = 0; i < stats_.size(); ++i) {
     // Status "<node>: input /scan_front".
     diagnostics_.add("input " + stats_[i].topic,
@@ -219,33 +243,74 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
                    [this](DiagnosticStatusBuilder& s) { reportOutput(s); });
 }
 
-void ScanFusion::onScan(std::size_t lidar, const msg::LaserScan& m) {
+std::optional<geometry::LaserScanData> ScanFusion::fromScan(std::size_t lidar,
+                                                            const msg::LaserScan& m) {
   InputStats& st = stats_[lidar];
   st.last_rx_ns = node_.nowNs();
   ++st.window_count;
-  fromMsg(m, scan_scratch_);
-  // Refusals are counted by the merger (per input, or wrong_frame overall).
-  (void)merger_.addScan(scan_scratch_);
-  tryMerge();
+  // Refused at once what the filter would hold for nothing: a frame of another sensor (it would
+  // wait for the timeout and hold back this topic's newer scans) ...
+  if (dds::view(m.header.frame_id) != p_.lidar_frames[lidar]) {
+    ++st.wrong_frame;
+    return std::nullopt;
+  }
+  geometry::LaserScanData scan;
+  fromMsg(m, scan);
+  // ... and what the merger refuses whatever the transforms (counted there: empty, malformed).
+  const double span_s = std::abs(scan.time_increment_s) * static_cast<double>(scan.ranges_m.size());
+  if (scan.ranges_m.empty() || !std::isfinite(span_s) || span_s > kMaxScanSpanS) {
+    (void)merger_.addScan(scan);
+    return std::nullopt;
+  }
+  return scan;
 }
 
-void ScanFusion::onImage(std::size_t camera, const msg::Image& m) {
+std::optional<DepthFrame> ScanFusion::fromImage(std::size_t camera, const msg::Image& m) {
   InputStats& st = stats_[p_.scan_topics.size() + camera];
   st.last_rx_ns = node_.nowNs();
   ++st.window_count;
+  if (dds::view(m.header.frame_id) != p_.camera_frames[camera]) {
+    ++st.wrong_frame;
+    return std::nullopt;
+  }
   if (!intrinsics_[camera]) {
     ++st.no_camera_info;
-    return;
+    return std::nullopt;
   }
-  if (fromMsg(m, depth_scratch_) != ImageStatus::kOk) {
+  DepthFrame frame;
+  if (fromMsg(m, frame.depth_mm) != ImageStatus::kOk) {
     ++st.bad_encoding;
-    return;
+    return std::nullopt;
   }
-  const fusion::DepthImageView view{dds::view(m.header.frame_id), toNanoseconds(m.header.stamp),
-                                    static_cast<int>(m.width), static_cast<int>(m.height),
-                                    depth_scratch_};
-  (void)merger_.addDepth(view, *intrinsics_[camera]);
+  frame.frame_id = std::string(dds::view(m.header.frame_id));
+  frame.stamp_ns = toNanoseconds(m.header.stamp);
+  frame.width = static_cast<int>(m.width);
+  frame.height = static_cast<int>(m.height);
+  frame.intrinsics = *intrinsics_[camera];
+  return frame;
+}
+
+void ScanFusion::onScan(std::size_t lidar, const geometry::LaserScanData& scan) {
+  stats_[lidar].last_delivered_ns = node_.nowNs();
+  // Refusals are counted by the merger, per input.
+  (void)merger_.addScan(scan);
+  tryMerge();
+}
+
+void ScanFusion::onDepth(std::size_t camera, const DepthFrame& frame) {
+  stats_[p_.scan_topics.size() + camera].last_delivered_ns = node_.nowNs();
+  (void)merger_.addDepth(frame.view(), frame.intrinsics);
   if (p_.scan_topics.empty()) tryMerge();
+}
+
+const tf::MessageFilterCounters& ScanFusion::filterCounters(std::size_t input) const {
+  const std::size_t n = scan_filters_.size();
+  return input < n ? scan_filters_[input]->counters() : depth_filters_[input - n]->counters();
+}
+
+std::size_t ScanFusion::filterHeld(std::size_t input) const {
+  const std::size_t n = scan_filters_.size();
+  return input < n ? scan_filters_[input]->size() : depth_filters_[input - n]->size();
 }
 
 void ScanFusion::tryMerge() {
@@ -272,6 +337,12 @@ void ScanFusion::reportInput(std::size_t input, DiagnosticStatusBuilder& s) {
   } else {
     s.add("age_s", "never");
   }
+  // The tf filter first (tf_received = tf_delivered + tf_dropped + tf_held), then the merger.
+  const tf::MessageFilterCounters& f = filterCounters(input);
+  tf_ros::addDiagnostics(s, f, "tf_");
+  const std::size_t held = filterHeld(input);
+  s.add("tf_held", static_cast<std::uint64_t>(held));
+  s.add("dropped_wrong_frame", st.wrong_frame);
   s.add("received", c.received);
   s.add("dropped_empty", c.empty);
   s.add("dropped_malformed", c.malformed);
@@ -302,6 +373,10 @@ void ScanFusion::reportInput(std::size_t input, DiagnosticStatusBuilder& s) {
     s.summary(DiagnosticLevel::Stale, "missing: nothing received on " + st.topic);
   } else if (age_s > p_.max_age_s) {
     s.summary(DiagnosticLevel::Stale, "stale: left out of the merge");
+  } else if (st.last_delivered_ns == 0 || seconds(now - st.last_delivered_ns) > p_.max_age_s) {
+    s.summary(DiagnosticLevel::Warn, "receiving, nothing merged: " + std::to_string(held) +
+                                         " held for transforms, " + std::to_string(f.dropped()) +
+                                         " dropped");
   } else if (last_status == "no_transform") {
     s.summary(DiagnosticLevel::Warn, "no transform: left out of the merge");
   } else {
@@ -315,10 +390,12 @@ void ScanFusion::reportOutput(DiagnosticStatusBuilder& s) {
   window_published_ = 0;
   s.add("published", published_);
   s.add("deskewed", out_.deskewed);
-  s.add("waited_for_odometry", c.not_ready);
   s.add("motion_clamped", c.motion_clamped);
   s.add("no_motion", c.no_motion);
-  s.add("dropped_wrong_frame", c.wrong_frame);
+  std::uint64_t wrong_frame = c.wrong_frame;
+  for (const auto& st : stats_)
+    wrong_frame += st.wrong_frame;
+  s.add("dropped_wrong_frame", wrong_frame);
   std::string missing;
   const std::int64_t now = node_.nowNs();
   for (const auto& st : stats_) {

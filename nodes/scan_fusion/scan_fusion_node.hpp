@@ -1,10 +1,14 @@
 // amr_scan_fusion: the lidars (any list of scan topics) and the depth cameras merged into one
 // 360-degree /scan and /scan_points in base_footprint by amr_fusion's ScanMerger, once per
-// completed lidar revolution. A missing or stale input is left out and named on /diagnostics.
+// completed lidar revolution. Each input topic has its own tf MessageFilter: a message is held
+// until base_footprint and odom are known at its first and last ray (so the de-skew has odometry
+// at every ray), dropped with a counted reason otherwise. A missing or stale input is left out
+// and named on /diagnostics.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +17,7 @@
 #include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
+#include "amr/tf_ros/message_filter.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "conversions.hpp"
 
@@ -39,7 +44,8 @@ class ScanFusion {
     double max_age_s = 0.5;
     bool deskew = true;
     double deskew_step_s = 0.01;
-    double transform_wait_s = 0.1;
+    std::int32_t filter_queue_size = 10;  // messages held per input topic
+    double filter_timeout_s = 0.3;        // how long one may wait for its transforms
     std::int32_t depth_decimation = 2;
     double depth_min_height_m = 0.03;
     double depth_max_height_m = 1.0;
@@ -55,13 +61,24 @@ class ScanFusion {
   struct InputStats {
     std::string topic;  // resolved
     std::int64_t last_rx_ns = 0;
+    std::int64_t last_delivered_ns = 0;  // out of the tf filter into the merger
     std::uint64_t window_count = 0;
+    std::uint64_t wrong_frame = 0;     // not this topic's configured frame
     std::uint64_t no_camera_info = 0;  // images before any CameraInfo
     std::uint64_t bad_encoding = 0;    // not 16UC1, or a step that does not fit
   };
 
-  void onScan(std::size_t lidar, const msg::LaserScan& m);
-  void onImage(std::size_t camera, const msg::Image& m);
+  using ScanFilter = tf_ros::MessageFilter<geometry::LaserScanData>;
+  using DepthFilter = tf_ros::MessageFilter<DepthFrame>;
+
+  // Conversions into the filters (std::nullopt: refused here, counted).
+  std::optional<geometry::LaserScanData> fromScan(std::size_t lidar, const msg::LaserScan& m);
+  std::optional<DepthFrame> fromImage(std::size_t camera, const msg::Image& m);
+  // Deliveries: the transforms for the message are in buffer_.
+  void onScan(std::size_t lidar, const geometry::LaserScanData& scan);
+  void onDepth(std::size_t camera, const DepthFrame& frame);
+  const tf::MessageFilterCounters& filterCounters(std::size_t input) const;
+  std::size_t filterHeld(std::size_t input) const;
   void tryMerge();
   void reportInput(std::size_t input, DiagnosticStatusBuilder& s);
   void reportOutput(DiagnosticStatusBuilder& s);
@@ -74,8 +91,8 @@ class ScanFusion {
   fusion::MergeOutput out_;
   std::vector<InputStats> stats_;  // lidars, then cameras (as the merger's inputs)
   std::vector<std::optional<fusion::CameraIntrinsics>> intrinsics_;
-  geometry::LaserScanData scan_scratch_;
-  std::vector<std::uint16_t> depth_scratch_;
+  std::vector<std::unique_ptr<ScanFilter>> scan_filters_;  // one per topic (ordered delivery)
+  std::vector<std::unique_ptr<DepthFilter>> depth_filters_;
   msg::LaserScan scan_msg_{};
   PointCloudMessage cloud_msg_;
   std::uint64_t published_ = 0;
