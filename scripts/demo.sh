@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The demo: the simulated Scout mini in the corridor_static scenario (config/launch/demo.yaml:
-# simulator, robot_state_publisher, scan_monitor), inspected with the CLI. Navigation nodes do
-# not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic pub, 0.3 m/s straight
-# ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
+# simulator, robot_state_publisher, odom_fusion, scan_monitor), inspected with the CLI.
+# Navigation nodes do not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic
+# pub, 0.3 m/s straight ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
 # 0 = run until Ctrl-C) and prints a summary.
 set -euo pipefail
 BIN=${1:?usage: demo.sh BUILD_BIN_DIR}
@@ -48,6 +48,7 @@ echo "=== scripted drive (no navigation yet): /cmd_vel ${DRIVE_SPEED_MPS} m/s fo
 sleep 1  # the base stops by itself (cmd_timeout)
 end_pose=$(position /sim/ground_truth || true)
 odom_pose=$(position /odom || true)
+fused_pose=$(position /odometry/filtered || true)
 
 if [ "$SECONDS_TO_RUN" = "0" ]; then
   echo "=== demo running; Ctrl-C to stop"
@@ -66,5 +67,6 @@ echo "  scenario:            corridor_static (config/scenarios/corridor_static.y
 echo "  /scan_front rate:    ${scan_rate:-none} Hz (amr topic hz; configured 7 Hz)"
 echo "  robot (true pose):   ${start_pose:-?} m before the drive, ${end_pose:-?} m after"
 echo "  /odom after drive:   ${odom_pose:-?} m (encoder odometry, starts at (0, 0))"
+echo "  /odometry/filtered:  ${fused_pose:-?} m (wheels + IMU, amr_odom_fusion; owns odom tf)"
 echo "  collisions:          ${collisions}"
 echo "=== demo done"

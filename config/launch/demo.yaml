@@ -1,5 +1,7 @@
 # The demo graph: the simulated robot in the corridor_static scenario (thesis 5.4.1), its
-# transforms, and a monitor that reports the front lidar on /diagnostics. All on sim time.
+# transforms, the odometry fusion (it owns odom -> base_footprint: the simulator's is off in
+# ../params/demo.yaml), and a monitor that reports the front lidar on /diagnostics. All on sim
+# time.
 nodes:
   - executable: amr_simulator
     name: simulator
@@ -8,6 +10,11 @@ nodes:
   - executable: amr_robot_state_publisher
     name: robot_state_publisher
     params_file: ../params/demo.yaml
+  - executable: amr_odom_fusion
+    name: odom_fusion
+    params_file: ../params/odom_fusion.yaml
+    parameters:
+      use_sim_time: true
   - executable: amr_scan_monitor
     name: scan_monitor
     params_file: ../params/demo.yaml

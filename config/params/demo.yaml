@@ -5,6 +5,7 @@ simulator:
     robot_description_file: config/robot/scout_mini.urdf
     step_hz: 100.0
     rate: 1.0
+    publish_odom_tf: false  # amr_odom_fusion owns odom -> base_footprint
     lidar:
       rate_hz: 7.0
 robot_state_publisher:
