@@ -82,6 +82,7 @@ Node::~Node() {
   // Delete readers and writers before the participant (the participant would delete them too,
   // but the shared_ptrs held by users must find closed handles, not reused ones).
   clock_sub_.reset();
+  retired_.clear();
   subscriptions_.clear();
   publishers_.clear();
   waitset_.reset();
@@ -97,6 +98,14 @@ std::shared_ptr<dds::SubscriptionBase> Node::createRawSubscription(
                                                      std::move(callback), std::move(events));
   addWaitable(sub);
   return sub;
+}
+
+void Node::removeSubscription(const std::shared_ptr<dds::SubscriptionBase>& subscription) {
+  const auto it = std::find(subscriptions_.begin(), subscriptions_.end(), subscription);
+  if (it == subscriptions_.end()) return;
+  waitset_->detach(**it);
+  retired_.push_back(std::move(*it));
+  subscriptions_.erase(it);
 }
 
 void Node::addWaitable(std::shared_ptr<dds::SubscriptionBase> sub) {
@@ -243,6 +252,7 @@ void Node::runDueTimers() {
 
 bool Node::spinOnce(Duration timeout) {
   if (!ok()) return false;
+  retired_.clear();  // removed in an earlier cycle: no callback of theirs is running now
   Duration wait = timeout;
   if (!timers_.empty()) {
     const int64_t now = timerClockNs();
@@ -261,8 +271,11 @@ bool Node::spinOnce(Duration timeout) {
   // Reset the wake-up before draining the posted queue: a post() from now on triggers it again,
   // so the next wait returns at once instead of leaving the callable queued.
   (void)wakeup_->takeTriggered();
-  for (dds::Waitable* w : ready_)
-    w->process();           // never throws: subscriptions contain their callbacks
+  for (dds::Waitable* w : ready_) {
+    const bool removed =
+        std::any_of(retired_.begin(), retired_.end(), [w](const auto& r) { return r.get() == w; });
+    if (!removed) w->process();  // never throws: subscriptions contain their callbacks
+  }
   if (!ok()) return false;  // a callback requested shutdown
   runPosted();
   checkSystemClockJump();

@@ -26,6 +26,9 @@ TransformListener::TransformListener(Node& node, tf::TransformBuffer& buffer, Li
 
 TransformListener::~TransformListener() {
   node_.removeTimeJumpCallback(time_jump_id_);
+  // The subscriptions' callbacks hold `this`: the node must never run them again.
+  node_.removeSubscription(tf_sub_);
+  node_.removeSubscription(tf_static_sub_);
 }
 
 ListenerCounters TransformListener::counters() const {

@@ -92,6 +92,12 @@ class Node {
                                  std::move(events));
   }
 
+  // Stops a subscription of this node: its callback never runs again, also not later in the
+  // executor cycle that is running (safe from inside any callback, that subscription's own
+  // included); the reader is deleted at the start of the next cycle. An owner with a shorter
+  // life than the node (a tf listener) calls it from its destructor. Unknown ones are ignored.
+  void removeSubscription(const std::shared_ptr<dds::SubscriptionBase>& subscription);
+
   // Untyped subscription (the CLI echoes topics whose type is only known at run time).
   std::shared_ptr<dds::SubscriptionBase> createRawSubscription(
       const dds_topic_descriptor* type, std::string_view topic, const dds::Qos& qos,
@@ -176,6 +182,8 @@ class Node {
   uint64_t next_timer_id_ = 1;
   std::vector<std::shared_ptr<std::function<void()>>> spin_hooks_;  // shared: see Timer
   std::vector<dds::Waitable*> ready_;  // reused by spinOnce: no allocation per cycle
+  // Removed during this cycle: skipped if still in ready_, destroyed at the next cycle's start.
+  std::vector<std::shared_ptr<dds::SubscriptionBase>> retired_;
   std::mutex posted_mutex_;
   std::vector<std::function<void()>> posted_;   // guarded by posted_mutex_
   std::vector<std::function<void()>> running_;  // executor side, swapped with posted_

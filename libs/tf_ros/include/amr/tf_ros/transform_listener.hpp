@@ -40,8 +40,8 @@ struct ListenerParams {
 class TransformListener {
  public:
   // Subscribes to topics::kTf and topics::kTfStatic of `node` and registers for its time jumps.
-  // The node and the buffer must outlive the listener; the listener must outlive spinning the
-  // node.
+  // The node and the buffer must outlive the listener. Destroying the listener while the node
+  // spins on is safe: it removes its subscriptions and callbacks from the node.
   TransformListener(Node& node, tf::TransformBuffer& buffer, ListenerParams params = {});
   ~TransformListener();
   TransformListener(const TransformListener&) = delete;
