@@ -204,6 +204,12 @@ TEST_F(MapErrors, OversizedPngHeaderIsRejectedBeforeDecoding) {
   write("huge.png", png);
   expectError("image: huge.png\n" + kRes + kOrigin + kNeg + kThr, MapErrorKind::kBadImage,
               {"huge.png", "100000x100000"});
+  // Each side under the limit, but 361 M pixels: refused before the decoder allocates 2.9 GB.
+  std::string wide("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4a\x38\0\0\x4a\x38\x10\x06\0\0\0", 29);
+  wide += std::string(8, '\0');
+  write("wide.png", wide);
+  expectError("image: wide.png\n" + kRes + kOrigin + kNeg + kThr, MapErrorKind::kBadImage,
+              {"wide.png", "19000x19000 is more than 160000000 pixels"});
 }
 
 TEST_F(MapErrors, TruncatedPng) {

@@ -65,6 +65,11 @@ void checkPngHeader(const std::vector<std::uint8_t>& b, const fs::path& path) {
                                                 "x" + std::to_string(h) + " outside 1.." +
                                                 std::to_string(kMaxImageDimension));
   }
+  if (static_cast<std::uint64_t>(w) * h > kMaxImagePixels) {
+    throw MapError(MapErrorKind::kBadImage, "PNG " + quoted(path) + ": " + std::to_string(w) + "x" +
+                                                std::to_string(h) + " is more than " +
+                                                std::to_string(kMaxImagePixels) + " pixels");
+  }
 }
 
 Image fromMat(const cv::Mat& mat, const fs::path& path) {

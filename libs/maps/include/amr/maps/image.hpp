@@ -9,8 +9,11 @@
 
 namespace amr::maps {
 
-// Largest accepted image side; bounds every allocation made for a map file.
+// Largest accepted image side, and largest pixel count (a 1 km x 0.4 km floor at 5 cm): checked
+// in the PNG header before decoding, so a tiny file declaring a huge image allocates nothing,
+// and the decode stays under 1 GiB even at 16-bit RGBA.
 inline constexpr std::uint32_t kMaxImageDimension = 20000;
+inline constexpr std::uint64_t kMaxImagePixels = 160'000'000;
 
 // Decoded raster as it is stored in the file: row 0 is the TOP row.
 struct Image {
