@@ -422,7 +422,8 @@ struct World::Impl {
 
   // What makes a scenario impossible on this map, with key paths as in the scenario file.
   // Obstacles move: one that comes within its size of the map at any time (sampled every
-  // 0.1 s up to the time limit) is fine, so a crossing may start outside.
+  // 0.1 s up to the time limit, at most 600 s: 6000 samples) is fine, so a crossing may start
+  // outside.
   std::vector<std::string> scenarioProblems(const ScenarioSpec& s) const {
     std::vector<std::string> out;
     const auto where = [](const geometry::Pose2& p) {
@@ -456,7 +457,8 @@ struct World::Impl {
       const ObstacleSpec& o = s.obstacles[i];
       const double radius = o.shape.boundingRadius();
       bool near_map = false;
-      for (double t = 0.0; t <= s.time_limit_s && !near_map; t += 0.1) {
+      const double horizon_s = std::min(s.time_limit_s, 600.0);
+      for (double t = 0.0; t <= horizon_s && !near_map; t += 0.1) {
         const ObstacleState st = evaluateMotion(o, t);
         near_map = distanceOutsideMap(st.pose.x, st.pose.y) < radius;
         if (o.motion.kind == MotionKind::kStatic) break;
