@@ -246,8 +246,7 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
 std::optional<geometry::LaserScanData> ScanFusion::fromScan(std::size_t lidar,
                                                             const msg::LaserScan& m) {
   InputStats& st = stats_[lidar];
-  st.last_rx_ns = node_.nowNs();
-  ++st.window_count;
+  if (!clockRunning(st)) return std::nullopt;
   // Refused at once what the filter would hold for nothing: a frame of another sensor (it would
   // wait for the timeout and hold back this topic's newer scans) ...
   if (dds::view(m.header.frame_id) != p_.lidar_frames[lidar]) {
@@ -267,8 +266,7 @@ std::optional<geometry::LaserScanData> ScanFusion::fromScan(std::size_t lidar,
 
 std::optional<DepthFrame> ScanFusion::fromImage(std::size_t camera, const msg::Image& m) {
   InputStats& st = stats_[p_.scan_topics.size() + camera];
-  st.last_rx_ns = node_.nowNs();
-  ++st.window_count;
+  if (!clockRunning(st)) return std::nullopt;
   if (dds::view(m.header.frame_id) != p_.camera_frames[camera]) {
     ++st.wrong_frame;
     return std::nullopt;
@@ -288,6 +286,19 @@ std::optional<DepthFrame> ScanFusion::fromImage(std::size_t camera, const msg::I
   frame.height = static_cast<int>(m.height);
   frame.intrinsics = *intrinsics_[camera];
   return frame;
+}
+
+bool ScanFusion::clockRunning(InputStats& st) {
+  const std::int64_t now = node_.nowNs();
+  // Without a clock (use_sim_time before /clock) the filter would take 0 as the arrival time
+  // and time the message out at the first /clock.
+  if (now <= 0) {
+    ++st.before_clock;
+    return false;
+  }
+  st.last_rx_ns = now;
+  ++st.window_count;
+  return true;
 }
 
 void ScanFusion::onScan(std::size_t lidar, const geometry::LaserScanData& scan) {
@@ -343,6 +354,7 @@ void ScanFusion::reportInput(std::size_t input, DiagnosticStatusBuilder& s) {
   const std::size_t held = filterHeld(input);
   s.add("tf_held", static_cast<std::uint64_t>(held));
   s.add("dropped_wrong_frame", st.wrong_frame);
+  s.add("dropped_before_clock", st.before_clock);
   s.add("received", c.received);
   s.add("dropped_empty", c.empty);
   s.add("dropped_malformed", c.malformed);

@@ -64,6 +64,7 @@ class ScanFusion {
     std::int64_t last_delivered_ns = 0;  // out of the tf filter into the merger
     std::uint64_t window_count = 0;
     std::uint64_t wrong_frame = 0;     // not this topic's configured frame
+    std::uint64_t before_clock = 0;    // use_sim_time before the first /clock: cannot be timed
     std::uint64_t no_camera_info = 0;  // images before any CameraInfo
     std::uint64_t bad_encoding = 0;    // not 16UC1, or a step that does not fit
   };
@@ -74,6 +75,7 @@ class ScanFusion {
   // Conversions into the filters (std::nullopt: refused here, counted).
   std::optional<geometry::LaserScanData> fromScan(std::size_t lidar, const msg::LaserScan& m);
   std::optional<DepthFrame> fromImage(std::size_t camera, const msg::Image& m);
+  bool clockRunning(InputStats& st);  // counts the arrival, or before_clock
   // Deliveries: the transforms for the message are in buffer_.
   void onScan(std::size_t lidar, const geometry::LaserScanData& scan);
   void onDepth(std::size_t camera, const DepthFrame& frame);

@@ -1,20 +1,26 @@
 // amr_scan_fusion as a process: amr_simulator (a few times real time, cameras off) and
 // amr_robot_state_publisher feed it; /scan arrives in base_footprint, 360 degrees, once per
 // revolution. Then one lidar is dead (its topic remapped to one nobody publishes): /scan keeps
-// flowing from the other and /diagnostics names the missing input.
+// flowing from the other and /diagnostics names the missing input. Then odom -> base_footprint
+// starts late (the simulator's odom tf off, the test relays /odom to /tf after a while): no /scan
+// meanwhile, the scans held by the node's tf filters, then merged once the transforms arrive.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "amr/dds/sequence.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
+#include "amr/tf_ros/transform_broadcaster.hpp"
 #include "process.hpp"
 
 namespace {
@@ -46,6 +52,12 @@ struct Status {
   std::map<std::string, std::string> values;
 };
 
+struct GraphOptions {
+  std::vector<std::string> sim_args;
+  std::string rate = "3";    // the simulator's real-time factor
+  bool start_fusion = true;  // false: startFusion() later
+};
+
 // The simulator, the URDF publisher and the fusion (with extra arguments), and a probe node.
 struct Graph {
   std::unique_ptr<amr::Node> node;
@@ -62,8 +74,9 @@ struct Graph {
   std::shared_ptr<amr::dds::Subscription<amr::msg::DiagnosticArray>> diag_sub;
   std::size_t clouds = 0;
   std::uint32_t cloud_points = 0;
+  std::vector<std::string> fusion_args;
 
-  explicit Graph(const std::vector<std::string>& fusion_args) {
+  explicit Graph(const std::vector<std::string>& extra_fusion_args, const GraphOptions& opt = {}) {
     amr::NodeOptions o;
     o.name = amr::test::unique("scan_fusion_probe");
     o.domain_id = amr::test::useOwnDomain();
@@ -98,25 +111,31 @@ struct Graph {
             statuses[std::string(amr::dds::view(st.name))] = s;
           }
         });
-    sim = std::make_unique<ChildProcess>(
-        bin("amr_simulator"),
-        std::vector<std::string>{
-            "--name", "simulator", "--params-file", source("config/params/sim.yaml"), "--param",
-            "camera.enabled:=false", "--param", "scenario_file:=config/scenarios/low_obstacle.yaml",
-            "--rate", "3"});
+    std::vector<std::string> sim_args{
+        "--name",        "simulator",
+        "--params-file", source("config/params/sim.yaml"),
+        "--param",       "camera.enabled:=false",
+        "--param",       "scenario_file:=config/scenarios/low_obstacle.yaml",
+        "--rate",        opt.rate};
+    sim_args.insert(sim_args.end(), opt.sim_args.begin(), opt.sim_args.end());
+    sim = std::make_unique<ChildProcess>(bin("amr_simulator"), sim_args);
     rsp = std::make_unique<ChildProcess>(
         bin("amr_robot_state_publisher"),
         std::vector<std::string>{"--name", "robot_state_publisher", "--params-file",
                                  source("config/params/sim.yaml")});
-    std::vector<std::string> args{"--name", "scan_fusion", "--params-file",
-                                  source("tests/scan_fusion/data/lidars_only.yaml")};
-    args.insert(args.end(), fusion_args.begin(), fusion_args.end());
-    fusion = std::make_unique<ChildProcess>(bin("amr_scan_fusion"), args);
+    fusion_args = {"--name", "scan_fusion", "--params-file",
+                   source("tests/scan_fusion/data/lidars_only.yaml")};
+    fusion_args.insert(fusion_args.end(), extra_fusion_args.begin(), extra_fusion_args.end());
+    if (opt.start_fusion) startFusion();
+  }
+
+  void startFusion() {
+    fusion = std::make_unique<ChildProcess>(bin("amr_scan_fusion"), fusion_args);
   }
 
   std::string output() const {
     return "--- simulator\n" + sim->output() + "--- robot_state_publisher\n" + rsp->output() +
-           "--- scan_fusion\n" + fusion->output();
+           "--- scan_fusion\n" + (fusion ? fusion->output() : std::string("not started\n"));
   }
   const Status* status(const std::string& name) const {
     const auto it = statuses.find(name);
@@ -186,6 +205,126 @@ TEST(ScanFusionNode, OneLidarDeadScanKeepsFlowingAndDiagnosticsNameIt) {
   ASSERT_TRUE(spinUntil(
       *g.node, [&] { return g.scans.size() >= before + 5; }, 10s))
       << g.output();
+}
+
+std::uint64_t count(const Status& s, const std::string& key) {
+  const auto it = s.values.find(key);
+  return it == s.values.end() ? 0 : std::stoull(it->second);
+}
+
+std::string describe(const Status& s) {
+  std::string text = s.message;
+  for (const char* key :
+       {"tf_received", "tf_delivered", "tf_held", "tf_dropped", "tf_dropped_unreachable",
+        "tf_dropped_timeout", "tf_dropped_too_old", "tf_dropped_queue_full",
+        "tf_dropped_invalid_stamp", "tf_dropped_invalid_frame", "tf_dropped_out_of_order",
+        "tf_dropped_cleared"}) {
+    text += std::string(" ") + key + "=" + std::to_string(count(s, key));
+  }
+  return text;
+}
+
+// odom -> base_footprint on /tf starts late: the test relays the simulator's /odom (its odom tf
+// off), first everything since it started, only after the fusion has held scans for a while.
+TEST(ScanFusionNode, ScansAreHeldUntilOdometryReachesThemThenMerged) {
+  Graph g(
+      {"--param", "max_age_s:=8.0", "--param", "filter_timeout_s:=8.0", "--param",
+       "filter_queue_size:=500"},
+      // Clock from 100 s: a scan stamped 0 (the simulation's first revolution) is no time for tf.
+      {.sim_args = {"--param", "publish_odom_tf:=false", "--param", "clock_start_s:=100.0"},
+       .rate = "1",
+       .start_fusion = false});
+  amr::tf_ros::TransformBroadcaster tf(*g.node);
+  std::vector<amr::tf::StampedTransform> history;
+  bool relaying = false;
+  std::int64_t clock_ns = 0;
+  auto clock_sub = g.node->createSubscription(
+      amr::topics::kClock, [&](const amr::msg::Clock& c, const amr::dds::SampleInfo&) {
+        clock_ns = amr::toNanoseconds(c.clock);
+      });
+  auto odom_sub = g.node->createSubscription(
+      amr::topics::kOdom, [&](const amr::msg::Odometry& m, const amr::dds::SampleInfo&) {
+        amr::tf::StampedTransform t{std::string(amr::dds::view(m.header.frame_id)),
+                                    std::string(amr::dds::view(m.child_frame_id)),
+                                    amr::tf::TimePoint{amr::toNanoseconds(m.header.stamp)},
+                                    {}};
+        const auto& p = m.pose.pose;
+        t.transform.translation = {p.position.x, p.position.y, p.position.z};
+        t.transform.rotation =
+            Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
+        if (relaying) {
+          tf.send(t);
+        } else {
+          history.push_back(std::move(t));
+        }
+      });
+  // The relay has odometry from well before the fusion's first scan, so nothing it holds is
+  // older than what the relay will send (no TooOld drop).
+  ASSERT_TRUE(spinUntil(
+      *g.node,
+      [&] {
+        return history.size() >= 2 &&
+               history.back().stamp - history.front().stamp > std::chrono::milliseconds(500);
+      },
+      30s))
+      << g.output();
+  g.startFusion();
+
+  const std::vector<std::string> inputs{"scan_fusion: input /scan_front",
+                                        "scan_fusion: input /scan_rear"};
+  const auto allHolding = [&] {
+    for (const auto& name : inputs) {
+      const Status* s = g.status(name);
+      if (s == nullptr || count(*s, "tf_received") < 3) return false;
+    }
+    return true;
+  };
+  ASSERT_TRUE(spinUntil(*g.node, allHolding, 30s)) << g.output();
+  // Held, not dropped: the timeout (8 s) has not passed; nothing merged, no /scan.
+  std::map<std::string, std::uint64_t> held_before;
+  for (const auto& name : inputs) {
+    const Status& s = *g.status(name);
+    EXPECT_EQ(count(s, "tf_delivered"), 0U) << name << ": " << describe(s);
+    EXPECT_EQ(count(s, "tf_dropped"), 0U) << name << ": " << describe(s);
+    EXPECT_EQ(count(s, "tf_held"), count(s, "tf_received")) << name << ": " << describe(s);
+    EXPECT_EQ(s.values.at("received"), "0") << name;  // the merger has seen none
+    EXPECT_NE(s.message.find("held for transforms"), std::string::npos) << s.message;
+    held_before[name] = count(s, "tf_held");
+  }
+  EXPECT_TRUE(g.scans.empty()) << g.scans.size() << " /scan before any odometry";
+
+  const std::int64_t relay_start_ns = clock_ns;
+  ASSERT_GT(relay_start_ns, 0);
+  relaying = true;
+  for (std::size_t i = 0; i < history.size(); i += 50) {
+    const std::size_t n = std::min<std::size_t>(50, history.size() - i);
+    ASSERT_TRUE(tf.send(std::span<const amr::tf::StampedTransform>(history.data() + i, n)));
+  }
+
+  // The held scans are delivered (the first /scan is from before the relay started) and /scan
+  // keeps flowing.
+  const auto delivered = [&] {
+    if (g.scans.size() < 10) return false;
+    for (const auto& name : inputs) {
+      const Status* s = g.status(name);
+      if (s == nullptr || count(*s, "tf_delivered") < held_before[name] || s->level != kOk)
+        return false;
+    }
+    return true;
+  };
+  ASSERT_TRUE(spinUntil(*g.node, delivered, 40s)) << g.scans.size() << " /scan\n" << g.output();
+  EXPECT_LT(amr::toNanoseconds(g.scans.front().header.stamp), relay_start_ns);
+  for (const auto& name : inputs) {
+    const Status& s = *g.status(name);
+    EXPECT_EQ(count(s, "tf_dropped"), 0U) << name << ": " << describe(s);
+    EXPECT_EQ(count(s, "tf_received"), count(s, "tf_delivered") + count(s, "tf_held"))
+        << name << ": " << describe(s);
+    EXPECT_GE(count(s, "received"), held_before[name]) << name;  // reached the merger
+  }
+  const Status* out = g.status("scan_fusion: output /scan");
+  ASSERT_NE(out, nullptr);
+  EXPECT_EQ(out->values.at("motion_clamped"), "0");  // odometry covered every output stamp
+  EXPECT_EQ(out->values.at("no_motion"), "0");
 }
 
 }  // namespace
