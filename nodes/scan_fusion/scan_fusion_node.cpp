@@ -163,7 +163,7 @@ void ScanFusion::declareParams(params::Registry& r, Params& p) {
              .max = 0.5});
   r.declare("filter_queue_size", p.filter_queue_size,
             {.description = "messages held per input topic until their transforms arrive; when "
-                            "full the oldest is dropped (dropped_queue_full)",
+                            "full the oldest is dropped (tf_dropped_queue_full)",
              .min = 1.0,
              .max = 1000.0});
   r.declare("filter_timeout_s", p.filter_timeout_s,
