@@ -172,6 +172,10 @@ void ScanFusion::declareParams(params::Registry& r, Params& p) {
              .unit = "s",
              .min = 0.001,
              .max = 10.0});
+  r.declare("merge_without_odometry", p.merge_without_odometry,
+            {.description = "a message that timed out waiting for odom_frame (its mount known) "
+                            "is merged without de-skew, not dropped: /scan never stalls because "
+                            "odometry died (merged_without_odometry, WARN)"});
   r.declare("depth_decimation", p.depth_decimation,
             {.description = "use every n-th depth row and column", .min = 1.0, .max = 64.0});
   r.declare("depth_min_height_m", p.depth_min_height_m,
@@ -217,6 +221,10 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
     scan_filters_.push_back(std::make_unique<ScanFilter>(
         node, listener_, filterParams(),
         [this, i](geometry::LaserScanData& scan) { onScan(i, scan); }));
+    scan_filters_.back()->setDropCallback(
+        [this, i](const geometry::LaserScanData& scan, tf::DropReason reason, std::string_view) {
+          if (mergeableWithoutOdometry(i, scan.frame_id, reason)) onScan(i, scan);
+        });
     scan_subs_.push_back(scan_filters_.back()->subscribe<msg::LaserScan>(
         p.scan_topics[i], topics::kScanFront.qos.reader,
         [this, i](const msg::LaserScan& m) { return fromScan(i, m); }));
@@ -225,6 +233,11 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
     stats_.push_back({node.resolveTopic(p.depth_topics[i])});
     depth_filters_.push_back(std::make_unique<DepthFilter>(
         node, listener_, filterParams(), [this, i](DepthFrame& frame) { onDepth(i, frame); }));
+    const std::size_t input = p.scan_topics.size() + i;
+    depth_filters_.back()->setDropCallback(
+        [this, i, input](const DepthFrame& frame, tf::DropReason reason, std::string_view) {
+          if (mergeableWithoutOdometry(input, frame.frame_id, reason)) onDepth(i, frame);
+        });
     image_subs_.push_back(depth_filters_.back()->subscribe<msg::Image>(
         p.depth_topics[i], topics::kDepthFront.qos.reader,
         [this, i](const msg::Image& m) { return fromImage(i, m); }));
@@ -298,6 +311,17 @@ bool ScanFusion::clockRunning(InputStats& st) {
   }
   st.last_rx_ns = now;
   ++st.window_count;
+  return true;
+}
+
+bool ScanFusion::mergeableWithoutOdometry(std::size_t input, const std::string& frame,
+                                          tf::DropReason reason) {
+  if (!p_.merge_without_odometry) return false;
+  if (reason != tf::DropReason::Timeout && reason != tf::DropReason::Unreachable) return false;
+  // Without the sensor's mount there is nothing to merge; odometry alone is what is missing.
+  if (!buffer_.lookup(p_.base_frame, frame, tf::kLatestTime).ok()) return false;
+  ++stats_[input].merged_without_odometry;
+  stats_[input].last_without_odometry_ns = node_.nowNs();
   return true;
 }
 
@@ -381,6 +405,7 @@ void ScanFusion::reportInput(std::size_t input, DiagnosticStatusBuilder& s) {
     if (!r.detail.empty()) s.add("last_transform_error", r.detail);
   }
   s.add("last_merge", last_status);
+  s.add("merged_without_odometry", st.merged_without_odometry);
   if (st.last_rx_ns == 0) {
     s.summary(DiagnosticLevel::Stale, "missing: nothing received on " + st.topic);
   } else if (age_s > p_.max_age_s) {
@@ -389,6 +414,9 @@ void ScanFusion::reportInput(std::size_t input, DiagnosticStatusBuilder& s) {
     s.summary(DiagnosticLevel::Warn, "receiving, nothing merged: " + std::to_string(held) +
                                          " held for transforms, " + std::to_string(f.dropped()) +
                                          " dropped");
+  } else if (st.last_without_odometry_ns != 0 &&
+             seconds(now - st.last_without_odometry_ns) <= p_.max_age_s) {
+    s.summary(DiagnosticLevel::Warn, "no odometry: merged without de-skew");
   } else if (last_status == "no_transform") {
     s.summary(DiagnosticLevel::Warn, "no transform: left out of the merge");
   } else {

@@ -46,6 +46,9 @@ class ScanFusion {
     double deskew_step_s = 0.01;
     std::int32_t filter_queue_size = 10;  // messages held per input topic
     double filter_timeout_s = 0.3;        // how long one may wait for its transforms
+    // A message whose odometry never came is merged without de-skew rather than dropped, so
+    // /scan (the collision monitor's input) never stalls because odometry died.
+    bool merge_without_odometry = true;
     std::int32_t depth_decimation = 2;
     double depth_min_height_m = 0.03;
     double depth_max_height_m = 1.0;
@@ -67,11 +70,16 @@ class ScanFusion {
     std::uint64_t before_clock = 0;    // use_sim_time before the first /clock: cannot be timed
     std::uint64_t no_camera_info = 0;  // images before any CameraInfo
     std::uint64_t bad_encoding = 0;    // not 16UC1, or a step that does not fit
+    // Timed out waiting for odom -> base while its mount was known: merged without de-skew.
+    std::uint64_t merged_without_odometry = 0;
+    std::int64_t last_without_odometry_ns = 0;
   };
 
   using ScanFilter = tf_ros::MessageFilter<geometry::LaserScanData>;
   using DepthFilter = tf_ros::MessageFilter<DepthFrame>;
 
+  // A message the tf filter dropped for want of odometry, to merge without de-skew (counted).
+  bool mergeableWithoutOdometry(std::size_t input, const std::string& frame, tf::DropReason reason);
   // Conversions into the filters (std::nullopt: refused here, counted).
   std::optional<geometry::LaserScanData> fromScan(std::size_t lidar, const msg::LaserScan& m);
   std::optional<DepthFrame> fromImage(std::size_t camera, const msg::Image& m);

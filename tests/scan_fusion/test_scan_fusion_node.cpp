@@ -224,6 +224,49 @@ std::string describe(const Status& s) {
   return text;
 }
 
+// No odometry at all (the simulator's odom tf off, nobody else): every scan times out in the tf
+// filter, and is merged without de-skew instead of dropped, so /scan (the collision monitor's
+// input) keeps flowing; the inputs say so with a warning.
+TEST(ScanFusionNode, WithoutOdometryScansAreMergedWithoutDeskewAndSaySo) {
+  Graph g({}, {.sim_args = {"--param", "publish_odom_tf:=false"}});
+  ASSERT_TRUE(spinUntil(
+      *g.node, [&] { return g.scans.size() >= 10 && g.no_info_bins <= 3; }, 30s))
+      << g.no_info_bins << " bins without information\n"
+      << g.output();
+  EXPECT_EQ(g.bins, 360U);
+  ASSERT_TRUE(spinUntil(
+      *g.node,
+      [&] {
+        const Status* s = g.status("scan_fusion: input /scan_front");
+        return s != nullptr && count(*s, "merged_without_odometry") >= 5;
+      },
+      15s))
+      << g.output();
+  const Status* front = g.status("scan_fusion: input /scan_front");
+  EXPECT_EQ(front->message, "no odometry: merged without de-skew");
+  EXPECT_GE(count(*front, "tf_dropped_timeout") + count(*front, "tf_dropped_unreachable"),
+            count(*front, "merged_without_odometry"));
+  const Status* out = g.status("scan_fusion: output /scan");
+  ASSERT_NE(out, nullptr);
+  EXPECT_GT(count(*out, "no_motion"), 0U);
+}
+
+// With merge_without_odometry off, the same scans are dropped: no /scan without odometry.
+TEST(ScanFusionNode, WithoutOdometryAndNoFallbackNothingIsMerged) {
+  Graph g({"--param", "merge_without_odometry:=false"},
+          {.sim_args = {"--param", "publish_odom_tf:=false"}});
+  ASSERT_TRUE(spinUntil(
+      *g.node,
+      [&] {
+        const Status* s = g.status("scan_fusion: input /scan_front");
+        return s != nullptr && count(*s, "tf_dropped") >= 5;
+      },
+      30s))
+      << g.output();
+  EXPECT_TRUE(g.scans.empty()) << g.scans.size() << " scans\n" << g.output();
+  EXPECT_EQ(count(*g.status("scan_fusion: input /scan_front"), "merged_without_odometry"), 0U);
+}
+
 // odom -> base_footprint on /tf starts late: the test relays the simulator's /odom (its odom tf
 // off), first everything since it started, only after the fusion has held scans for a while.
 TEST(ScanFusionNode, ScansAreHeldUntilOdometryReachesThemThenMerged) {
