@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <span>
@@ -368,6 +369,160 @@ TEST(ScanFusionNode, ScansAreHeldUntilOdometryReachesThemThenMerged) {
   ASSERT_NE(out, nullptr);
   EXPECT_EQ(out->values.at("motion_clamped"), "0");  // odometry covered every output stamp
   EXPECT_EQ(out->values.at("no_motion"), "0");
+}
+
+// Bad input into the running node (the test is every publisher, on the wall clock): NaN
+// ranges, an empty scan, a scan in another frame, a depth image whose CameraInfo does not fit
+// it. Each is dropped or counted on /diagnostics, and a good scan after them is still merged.
+TEST(ScanFusionNode, BadInputIsDroppedAndCountedAndTheNodeKeepsRunning) {
+  amr::NodeOptions o;
+  o.name = amr::test::unique("scan_fusion_bad_input");
+  o.domain_id = amr::test::useOwnDomain();
+  o.log_level = "warn";
+  amr::Node node(o);
+  std::map<std::string, Status> statuses;
+  std::size_t scans = 0;
+  auto diag_sub = node.createSubscription(
+      amr::topics::kDiagnostics,
+      [&](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
+        for (const auto& st : amr::dds::view(a.status)) {
+          Status x;
+          x.level = st.level;
+          x.message = std::string(amr::dds::view(st.message));
+          for (const auto& kv : amr::dds::view(st.values))
+            x.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
+          statuses[std::string(amr::dds::view(st.name))] = x;
+        }
+      });
+  auto scan_sub = node.createSubscription(
+      amr::topics::kScan,
+      [&](const amr::msg::LaserScan&, const amr::dds::SampleInfo&) { ++scans; });
+  auto scan_pub = node.createPublisher(amr::topics::kScanFront);
+  auto image_pub = node.createPublisher(amr::topics::kDepthFront);
+  auto info_pub = node.createPublisher(amr::topics::kDepthFrontInfo);
+  amr::tf_ros::TransformBroadcaster tf(node);
+  ChildProcess rsp(bin("amr_robot_state_publisher"),
+                   {"--name", "robot_state_publisher", "--params-file",
+                    source("config/params/sim.yaml"), "--param", "use_sim_time:=false"});
+  ChildProcess fusion(bin("amr_scan_fusion"),
+                      {"--name", "scan_fusion", "--param", "scan_topics:=[scan_front]", "--param",
+                       "lidar_frames:=[lidar_front]", "--param",
+                       "depth_topics:=[camera_front/depth/image_rect_raw]", "--param",
+                       "camera_info_topics:=[camera_front/depth/camera_info]", "--param",
+                       "camera_frames:=[camera_front_depth_optical_frame]", "--param",
+                       "diagnostics_period_s:=0.2"});
+  const auto output = [&] { return "--- rsp\n" + rsp.output() + "--- fusion\n" + fusion.output(); };
+
+  std::vector<float> ranges(360, 2.0f);
+  std::string frame = "lidar_front";
+  // A scan stamped `age` ago, 360 rays over 0.1 s, and odom -> base_footprint (identity) around
+  // it on /tf so the tf filter lets it through.
+  auto publishScan = [&](std::vector<float> r, const std::string& f) {
+    const std::int64_t now = node.nowNs();
+    const std::int64_t stamp = now - 150'000'000;
+    for (const std::int64_t t : {stamp - 50'000'000, now}) {
+      amr::tf::StampedTransform odom{"odom", "base_footprint", amr::tf::TimePoint(t),
+                                     amr::geometry::Transform3::identity()};
+      tf.send(odom);
+    }
+    amr::msg::LaserScan m{};
+    m.header.stamp = amr::toTimeMsg(stamp);
+    amr::dds::borrow(m.header.frame_id, f);
+    m.angle_min = -3.14159274f;
+    m.angle_max = 3.14159274f;
+    m.angle_increment = r.empty() ? 0.0f : 6.28318548f / static_cast<float>(r.size());
+    m.time_increment = r.empty() ? 0.0f : 0.1f / static_cast<float>(r.size());
+    m.scan_time = 0.1f;
+    m.range_min = 0.15f;
+    m.range_max = 12.0f;
+    amr::dds::borrow(m.ranges, r);
+    scan_pub->publish(m);
+  };
+  const auto input = [&]() -> const Status* {
+    const auto it = statuses.find("scan_fusion: input /scan_front");
+    return it == statuses.end() ? nullptr : &it->second;
+  };
+  // A good scan is merged once the mounts (/tf_static) are in.
+  ASSERT_TRUE(spinUntil(
+      node,
+      [&] {
+        publishScan(ranges, frame);
+        node.spinOnce(100ms);
+        return scans > 0;
+      },
+      30s))
+      << output();
+  const std::size_t good = scans;
+
+  // All NaN: about 270 rays counted rays_nan, the rest fall in the chassis shadow (rays_blocked).
+  std::vector<float> nan_ranges(360, std::numeric_limits<float>::quiet_NaN());
+  publishScan(nan_ranges, frame);
+  node.spinOnce(100ms);
+  publishScan({}, frame);  // empty
+  node.spinOnce(100ms);
+  publishScan(ranges, "lidar_rear");  // another sensor's frame on this topic
+  // A 160x120 CameraInfo, then an 80x60 image that it does not describe.
+  amr::msg::CameraInfo info{};
+  info.header.stamp = amr::toTimeMsg(node.nowNs());
+  const std::string optical = "camera_front_depth_optical_frame";
+  amr::dds::borrow(info.header.frame_id, optical);
+  info.width = 160;
+  info.height = 120;
+  info.k[0] = 100.0;
+  info.k[2] = 80.0;
+  info.k[4] = 100.0;
+  info.k[5] = 60.0;
+  info.k[8] = 1.0;
+  std::vector<std::uint8_t> pixels(80 * 60 * 2, 0x10);
+  const std::string encoding = "16UC1";
+  for (int i = 0; i < 3; ++i) {
+    info_pub->publish(info);
+    node.spinOnce(50ms);
+    amr::msg::Image image{};
+    image.header.stamp = amr::toTimeMsg(node.nowNs() - 100'000'000);
+    amr::dds::borrow(image.header.frame_id, optical);
+    image.width = 80;
+    image.height = 60;
+    amr::dds::borrow(image.encoding, encoding);
+    image.step = 160;
+    amr::dds::borrow(image.data, pixels);
+    image_pub->publish(image);
+    publishScan(ranges, frame);  // keeps the tf filter fed and the merges going
+    node.spinOnce(100ms);
+  }
+  ASSERT_TRUE(spinUntil(
+      node,
+      [&] {
+        const Status* in = input();
+        const auto cam = statuses.find("scan_fusion: input /camera_front/depth/image_rect_raw");
+        return in != nullptr && count(*in, "rays_nan") >= 200 && count(*in, "dropped_empty") >= 1 &&
+               count(*in, "dropped_wrong_frame") >= 1 && cam != statuses.end() &&
+               count(cam->second, "dropped_camera_info_mismatch") >= 1;
+      },
+      15s))
+      <<
+      [&] {
+        std::string text;
+        for (const auto& [name, st] : statuses) {
+          text += name + ": " + st.message;
+          for (const auto& [k, v] : st.values)
+            text += " " + k + "=" + v;
+          text += "\n";
+        }
+        return text;
+      }()
+      << output();
+  // Still running and still merging good scans.
+  ASSERT_TRUE(spinUntil(
+      node,
+      [&] {
+        publishScan(ranges, frame);
+        node.spinOnce(100ms);
+        return scans >= good + 3;
+      },
+      15s))
+      << output();
+  EXPECT_FALSE(fusion.wait(0ms).has_value()) << output();
 }
 
 }  // namespace
