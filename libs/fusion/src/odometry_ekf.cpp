@@ -8,20 +8,15 @@
 
 #include "amr/geometry/angles.hpp"
 
+#include "param_checks.hpp"
+
 namespace amr::fusion {
 
 namespace {
 
-constexpr double kNsPerS = 1e9;
-
-void positive(std::vector<std::string>& errors, double value, const char* name) {
-  if (!(value > 0.0) || !std::isfinite(value)) errors.push_back(std::string(name) + " must be > 0");
-}
-
-void nonNegative(std::vector<std::string>& errors, double value, const char* name) {
-  if (!(value >= 0.0) || !std::isfinite(value))
-    errors.push_back(std::string(name) + " must be >= 0");
-}
+using detail::kNsPerS;
+using detail::nonNegative;
+using detail::positive;
 
 }  // namespace
 

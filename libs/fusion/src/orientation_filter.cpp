@@ -3,20 +3,15 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "param_checks.hpp"
+
 namespace amr::fusion {
 
 namespace {
 
-constexpr double kNsPerS = 1e9;
-
-void positive(std::vector<std::string>& errors, double value, const char* name) {
-  if (!(value > 0.0) || !std::isfinite(value)) errors.push_back(std::string(name) + " must be > 0");
-}
-
-void nonNegative(std::vector<std::string>& errors, double value, const char* name) {
-  if (!(value >= 0.0) || !std::isfinite(value))
-    errors.push_back(std::string(name) + " must be >= 0");
-}
+using detail::kNsPerS;
+using detail::nonNegative;
+using detail::positive;
 
 std::string joinErrors(const std::vector<std::string>& errors) {
   std::string text = "invalid orientation filter parameters:";
