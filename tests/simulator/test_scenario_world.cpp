@@ -70,7 +70,8 @@ TEST_P(ShippedScenarioInWorld, RobotStandingAtTheStartIsNeverHit) {
 
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenarioInWorld,
                          ::testing::Values("corridor_static", "narrow_passage", "moving_headon",
-                                           "crossing", "low_obstacle"),
+                                           "crossing", "low_obstacle", "office_tour",
+                                           "office_person"),
                          [](const auto& param_info) { return param_info.param; });
 
 TEST(ShippedScenarioSensors, CorridorBoxIsInTheLidarPlane) {

@@ -23,7 +23,8 @@ using amr::simulation::ScenarioSpec;
 using amr::simulation::ShapeKind;
 
 const std::vector<std::string> kShipped = {"corridor_static", "narrow_passage", "moving_headon",
-                                           "crossing", "low_obstacle"};
+                                           "crossing",        "low_obstacle",   "office_tour",
+                                           "office_person"};
 
 constexpr double kSampleStepM = 0.02;
 constexpr double kTimeStepS = 0.05;
@@ -103,7 +104,8 @@ TEST_P(ShippedScenario, LoadsWithItsMap) {
   EXPECT_FALSE(s.description.empty());
   EXPECT_FALSE(s.goals.empty());
   EXPECT_FALSE(s.obstacles.empty());
-  EXPECT_EQ(s.map_yaml.filename(), "cim_lab.yaml");
+  const bool office = GetParam().starts_with("office_");
+  EXPECT_EQ(s.map_yaml.filename(), office ? "office.yaml" : "cim_lab.yaml");
   const amr::maps::OccupancyGrid map = amr::maps::loadMap(s.map_yaml);
   EXPECT_TRUE(map.validate().empty());
 }
@@ -252,6 +254,74 @@ TEST(LowObstacle, BelowTheLidarPlaneAndOnTheRobotsPath) {
   const double camera_z =
       robot().base_link_height_m + robot().cameras.front().base_to_optical.translation().z();
   EXPECT_LT(camera_z - o.shape.zMax(), 1.0 * std::tan(0.5 * 58.0 * M_PI / 180.0));
+}
+
+// Room interiors of config/maps/office (tests/maps/office_layout.hpp, README): x0, x1, y0, y1.
+struct OfficeRoom {
+  const char* name;
+  double x0, x1, y0, y1;
+};
+constexpr OfficeRoom kOfficeRooms[] = {
+    {"S1", 0.0, 6.0, 0.0, 7.85},     {"S2", 6.15, 12.85, 4.0, 7.85},
+    {"S3", 6.15, 12.85, 0.0, 3.85},  {"S4", 15.15, 21.0, 0.0, 7.85},
+    {"S5", 21.15, 28.0, 0.0, 7.85},  {"N1", 0.0, 8.0, 10.15, 18.0},
+    {"N2", 8.15, 18.0, 10.15, 18.0}, {"N3", 18.15, 28.0, 10.15, 18.0},
+};
+
+std::string officeRoomOf(const amr::geometry::Pose2& p) {
+  for (const auto& r : kOfficeRooms) {
+    if (p.x > r.x0 && p.x < r.x1 && p.y > r.y0 && p.y < r.y1) return r.name;
+  }
+  return "";
+}
+
+TEST(OfficeTour, VisitsFourRoomsAndBothCorridors) {
+  const ScenarioSpec s = load("office_tour");
+  EXPECT_EQ(officeRoomOf(s.start), "");  // starts in the main corridor
+  EXPECT_NEAR(s.start.y, 9.0, 1e-9);
+  std::set<std::string> rooms;
+  for (const auto& g : s.goals) {
+    const std::string room = officeRoomOf(g);
+    EXPECT_NE(room, "") << "goal at (" << g.x << ", " << g.y << ") is not in a room";
+    rooms.insert(room);
+  }
+  EXPECT_EQ(rooms.size(), s.goals.size());  // a different room each time
+  EXPECT_GE(rooms.size(), 4U);
+  // North and south of the main corridor, and on both sides of the south corridor (x 13 .. 15).
+  bool north = false, south_west = false, south_east = false;
+  for (const auto& g : s.goals) {
+    north |= g.y > 10.0;
+    south_west |= g.y < 8.0 && g.x < 13.0;
+    south_east |= g.y < 8.0 && g.x > 15.0;
+  }
+  EXPECT_TRUE(north && south_west && south_east);
+  ASSERT_EQ(s.obstacles.size(), 1U);
+  EXPECT_EQ(s.obstacles[0].motion.kind, amr::simulation::MotionKind::kStatic);
+}
+
+TEST(OfficePerson, PersonWalksTheMainCorridorHeadOnAndLeavesRoomToPass) {
+  const ScenarioSpec s = load("office_person");
+  ASSERT_EQ(s.obstacles.size(), 1U);
+  const auto& o = s.obstacles[0];
+  EXPECT_EQ(o.shape.kind, ShapeKind::kCylinder);
+  EXPECT_GT(o.shape.zMax(), 1.5);
+  ASSERT_EQ(o.motion.kind, amr::simulation::MotionKind::kKeyframes);
+  EXPECT_TRUE(o.motion.loop);
+  const auto first = amr::simulation::evaluateMotion(o, 1.0);
+  EXPECT_LT(first.velocity_mps.x(), 0.0);  // towards the robot, which starts at the west end
+  EXPECT_NEAR(first.velocity_mps.norm(), 1.0, 1e-6);
+  EXPECT_LT(s.start.x, first.pose.x);
+  EXPECT_GT(s.goals.back().x - s.start.x, 20.0);
+  const double period = o.motion.keyframes.back().t_s;
+  for (double t = 0.0; t <= period; t += kTimeStepS) {
+    const auto p = amr::simulation::evaluateMotion(o, t).pose;
+    // In the main corridor (y 8 .. 10), in the robot's lane (centre line y = 9) ...
+    ASSERT_GT(p.y - o.shape.radius_m, 8.0) << t;
+    ASSERT_LT(p.y + o.shape.radius_m, 10.0) << t;
+    EXPECT_LT(p.y - o.shape.radius_m, s.start.y + 0.5 * robot().footprint_width_m) << t;
+    // ... with room for the robot plus 0.3 m between the person and the south wall.
+    EXPECT_GT(p.y - o.shape.radius_m - 8.0, robot().footprint_width_m + 0.3) << t;
+  }
 }
 
 }  // namespace
