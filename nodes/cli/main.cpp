@@ -1,5 +1,5 @@
 // amr: the command-line tool. Subcommands: launch, topic (list|echo|hz|pub), node list, types,
-// emulate (scout|rplidar).
+// emulate (scout|rplidar), map save.
 #include <signal.h>
 #include <unistd.h>
 
@@ -13,6 +13,7 @@
 #include "cli_commands.hpp"
 #include "cli_validate.hpp"
 #include "emulate.hpp"
+#include "map_save.hpp"
 
 namespace {
 
@@ -112,6 +113,11 @@ int main(int argc, char** argv) {
   const amr::cli::EmulatorCommand emulate_scout = amr::cli::addEmulateScout(*emulate);
   const amr::cli::EmulatorCommand emulate_rplidar = amr::cli::addEmulateRplidar(*emulate);
 
+  auto* map = app.add_subcommand("map", "save maps");
+  map->require_subcommand(1);
+  amr::cli::MapSaveOptions map_save_opts;
+  CLI::App* map_save = amr::cli::addMapSave(*map, map_save_opts);
+
   if (reportUnknownCommand(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
@@ -129,5 +135,6 @@ int main(int argc, char** argv) {
   if (types->parsed()) return amr::cli::runTypes();
   if (emulate_scout.app->parsed()) return emulate_scout.run();
   if (emulate_rplidar.app->parsed()) return emulate_rplidar.run();
+  if (map_save->parsed()) return amr::cli::runMapSave(map_save_opts);
   return 2;
 }

@@ -17,6 +17,11 @@ add_dependencies(test_runtime amr_test_peer amr)
 amr_add_test(test_cli_hardening SOURCES test_cli_hardening.cpp TIMEOUT 120)
 target_include_directories(test_cli_hardening PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_cli_hardening amr)
+# `amr map save` against a latched /map (issue 12).
+amr_add_test(test_cli_map_save SOURCES test_cli_map_save.cpp DEPS amr::amr_runtime amr::amr_maps
+  TIMEOUT 120)
+target_include_directories(test_cli_map_save PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_cli_map_save amr)
 amr_add_test(test_node_hardening SOURCES test_node_hardening.cpp TIMEOUT 120)
 target_include_directories(test_node_hardening PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_node_hardening amr_simulator amr_scan_monitor amr_mecanum_base amr_rplidar)
