@@ -10,6 +10,8 @@ set(AMR_LIBS
   kinematics    # Mecanum kinematics, limiting, wheel odometry
   robot_model   # URDF (urdfdom)
   maps          # map_server format I/O
+  slam          # online 2D SLAM: correlative matching + odometry, log-odds map (after maps: uses its grid type)
+  localization  # Monte Carlo localizer in a known map (no DDS)
   simulation    # embedded world, simulated sensors and base
   harness       # closed-loop harness: World + navigation libraries on simulated time
   protocols     # AgileX CAN v2 and RPLIDAR codecs
