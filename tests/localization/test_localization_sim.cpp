@@ -65,7 +65,7 @@ struct Sample {
 class LocalizationStage : public amr::harness::Stage {
  public:
   LocalizationStage(const Harness& h, LocalizerParams params)
-      : merger(lidarsFromModel(h)), localizer(std::move(params)) {
+      : merger(lidarsFromModel(h)), localizer(params) {
     EXPECT_EQ(localizer.setMap(h.world().map()), Status::kOk);
   }
   std::string_view name() const override { return "localization"; }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -191,7 +192,7 @@ std::vector<std::string> LocalizerParams::validate() const {
 }
 
 MonteCarloLocalizer::MonteCarloLocalizer(LocalizerParams params)
-    : params_(std::move(params)), rng_(params_.seed) {
+    : params_(params), rng_(params_.seed) {
   const auto errors = params_.validate();
   if (!errors.empty()) {
     std::string all = "LocalizerParams:";
@@ -211,7 +212,7 @@ Status MonteCarloLocalizer::setMap(const maps::OccupancyGrid& map, int occupied_
   std::vector<double> grid(w * h);
   free_cells_.clear();
   for (std::size_t i = 0; i < w * h; ++i) {
-    const int v = map.data[i];
+    const std::int8_t v = map.data[i];  // -1 unknown, 0..100
     grid[i] = v >= occupied_threshold ? 0.0 : kInf;
     if (v >= 0 && v < free_threshold) free_cells_.push_back(static_cast<std::uint32_t>(i));
   }
@@ -258,8 +259,10 @@ geometry::Pose2 MonteCarloLocalizer::randomFreePose() {
   std::uniform_int_distribution<std::size_t> pick(0, free_cells_.size() - 1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const std::uint32_t i = free_cells_[pick(rng_)];
-  const double cx = static_cast<double>(i % map_.width) + unit(rng_);
-  const double cy = static_cast<double>(i / map_.width) + unit(rng_);
+  const std::uint32_t col = i % map_.width;
+  const std::uint32_t row = i / map_.width;
+  const double cx = static_cast<double>(col) + unit(rng_);
+  const double cy = static_cast<double>(row) + unit(rng_);
   const double c = std::cos(map_.origin.yaw);
   const double s = std::sin(map_.origin.yaw);
   const double gx = cx * map_.resolution_m;
