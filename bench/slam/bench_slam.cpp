@@ -48,7 +48,6 @@ Recorded& recorded() {
       if (merger.merge(h.timeNs(), h.tf(), out) != amr::fusion::MergeStatus::kOk) continue;
       const auto t = h.tf().lookup("odom", "base_footprint", amr::tf::TimePoint{out.scan.stamp_ns});
       if (!t.ok()) continue;
-      out.scan.angle_min_rad += 0.5 * out.scan.angle_increment_rad;  // bin centres
       r.scans.push_back(out.scan);
       r.odom.push_back({t->transform.translation.x(), t->transform.translation.y(),
                         amr::geometry::yawFromQuaternion(t->transform.rotation)});

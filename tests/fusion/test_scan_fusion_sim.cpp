@@ -115,7 +115,7 @@ TEST(ScanFusionSim, CoversAllRoundAndBlockedSectorsNeverClear) {
   const auto& fr = front->outputs.back().scan;
   const auto& nr = naive->outputs.back().scan;
   for (std::size_t b = 0; b < fr.ranges_m.size(); ++b) {
-    const double a = fr.angle_min_rad + (static_cast<double>(b) + 0.5) * fr.angle_increment_rad;
+    const double a = fr.angle_min_rad + static_cast<double>(b) * fr.angle_increment_rad;
     // A far point on this bearing from the base, seen from the lidar.
     const Eigen::Vector3d in_lidar =
         mount.inverse() *
@@ -221,7 +221,7 @@ TEST(ScanFusionSim, LowBoxAppearsFromTheDepthCamera) {
   const auto bin0 = static_cast<std::size_t>(std::floor(kPi / scan.angle_increment_rad));
   std::vector<double> ahead;  // x of the nearest return per bin within +-8 deg
   for (std::size_t b = bin0 - 8; b <= bin0 + 8; ++b) {
-    const double a = scan.angle_min_rad + (static_cast<double>(b) + 0.5) * scan.angle_increment_rad;
+    const double a = scan.angle_min_rad + static_cast<double>(b) * scan.angle_increment_rad;
     if (std::isfinite(scan.ranges_m[b])) ahead.push_back(scan.ranges_m[b] * std::cos(a));
   }
   ASSERT_GE(ahead.size(), 12U);

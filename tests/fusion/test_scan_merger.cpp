@@ -96,6 +96,24 @@ std::size_t binAt(const ScanMerger& m, double angle_rad) {
   return static_cast<std::size_t>(std::floor((angle_rad + kPi) / inc)) % m.binCount();
 }
 
+// The output follows LaserScan's rule: ray b at angle_min + b * angle_increment is the centre of
+// the bin its returns fell into, so a consumer places every return within half a bin.
+TEST_F(ScanMergerTest, RayAnglesAreBinCentres) {
+  ScanMerger m(params());
+  ASSERT_EQ(m.addScan(ringScan("lidar_a", kSecond, 5.0F)), AddStatus::kAccepted);
+  ASSERT_EQ(m.merge(kSecond, tf, out), MergeStatus::kOk);
+  const double inc = 2 * kPi / static_cast<double>(m.binCount());
+  EXPECT_NEAR(out.scan.angle_increment_rad, inc, 1e-12);
+  EXPECT_NEAR(out.scan.angle_min_rad, -kPi + inc / 2, 1e-12);
+  EXPECT_NEAR(out.scan.angle_max_rad, kPi - inc / 2, 1e-9);
+  // A return on any bearing is reported within half a bin of where it was seen.
+  for (const double bearing : {-kPi + 1e-6, -1.0, 0.0, 0.3, 0.9 * inc, kPi - 1e-6}) {
+    const std::size_t b = binAt(m, bearing);
+    const double reported = out.scan.angle_min_rad + static_cast<double>(b) * inc;
+    EXPECT_LE(std::abs(bearing - reported), inc / 2 + 1e-9) << bearing;
+  }
+}
+
 TEST_F(ScanMergerTest, NearestReturnPerBinInBaseFrame) {
   ScanMerger m(params());
   auto a = ringScan("lidar_a", kSecond, 5.0F);

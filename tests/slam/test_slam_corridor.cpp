@@ -96,9 +96,6 @@ class SlamStage : public amr::harness::Stage {
     const auto odom =
         h.tf().lookup("odom", "base_footprint", amr::tf::TimePoint{out.scan.stamp_ns});
     if (!odom.ok()) return;
-    // The merger's bin b covers [-pi + b inc, -pi + (b + 1) inc) but reports angle_min -pi:
-    // the bin centre is half a bin further (reported to the fusion owner).
-    out.scan.angle_min_rad += 0.5 * out.scan.angle_increment_rad;
     Eigen::Matrix3d cov;
     for (int i = 0; i < 9; ++i)
       cov(i / 3, i % 3) = odom_cov_[static_cast<std::size_t>(i)];

@@ -498,9 +498,12 @@ MergeStatus ScanMerger::merge(std::int64_t now_ns, const tf::TransformBuffer& tf
   geometry::LaserScanData& scan = out.scan;
   scan.frame_id = params_.base_frame;
   scan.stamp_ns = out_ns;
-  scan.angle_min_rad = -kPi;
+  // Bin b covers [-pi + b inc, -pi + (b + 1) inc): ray b of the LaserScan (angle_min + b inc)
+  // is its centre.
   scan.angle_increment_rad = kTwoPi / static_cast<double>(bins_);
-  scan.angle_max_rad = -kPi + static_cast<double>(bins_ - 1) * scan.angle_increment_rad;
+  scan.angle_min_rad = -kPi + 0.5 * scan.angle_increment_rad;
+  scan.angle_max_rad =
+      scan.angle_min_rad + static_cast<double>(bins_ - 1) * scan.angle_increment_rad;
   scan.time_increment_s = 0.0;  // every bin is at the output stamp (de-skewed)
   scan.scan_time_s = 0.0;
   for (const auto& l : lidars_)
