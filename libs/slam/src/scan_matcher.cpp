@@ -56,11 +56,12 @@ void ScanMatcher::buildField(const LogOddsMap& map, const Eigen::Vector2d& lo,
       kernel_radius_ != static_cast<int>(std::ceil(3.0 * params_.sigma_m / resolution_m_))) {
     kernel_radius_ = static_cast<int>(std::ceil(3.0 * params_.sigma_m / resolution_m_));
     const int n = 2 * kernel_radius_ + 1;
-    kernel_.resize(static_cast<std::size_t>(n * n));
+    kernel_.resize(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
     for (int y = -kernel_radius_; y <= kernel_radius_; ++y) {
       for (int x = -kernel_radius_; x <= kernel_radius_; ++x) {
         const double d2 = (x * x + y * y) * resolution_m_ * resolution_m_;
-        kernel_[static_cast<std::size_t>((y + kernel_radius_) * n + x + kernel_radius_)] =
+        kernel_[static_cast<std::size_t>(y + kernel_radius_) * static_cast<std::size_t>(n) +
+                static_cast<std::size_t>(x + kernel_radius_)] =
             static_cast<float>(std::exp(-0.5 * d2 / (params_.sigma_m * params_.sigma_m)));
       }
     }
@@ -92,8 +93,10 @@ void ScanMatcher::buildField(const LogOddsMap& map, const Eigen::Vector2d& lo,
         for (int kx = -r; kx <= r; ++kx) {
           const std::int64_t xx = fx + kx;
           if (xx < 0 || xx >= field_w_) continue;
-          float& f = field_[static_cast<std::size_t>(yy * field_w_ + xx)];
-          f = std::max(f, kernel_[static_cast<std::size_t>((ky + r) * n + kx + r)]);
+          float& f = field_[static_cast<std::size_t>(yy) * static_cast<std::size_t>(field_w_) +
+                            static_cast<std::size_t>(xx)];
+          f = std::max(f, kernel_[static_cast<std::size_t>(ky + r) * static_cast<std::size_t>(n) +
+                                  static_cast<std::size_t>(kx + r)]);
         }
       }
     }
@@ -153,7 +156,8 @@ MatchResult ScanMatcher::match(const LogOddsMap& map,
     double score;
   };
   std::vector<Candidate> cands;
-  cands.reserve(static_cast<std::size_t>((2 * n_xy + 1) * (2 * n_xy + 1) * (2 * n_yaw + 1)));
+  const std::size_t side = 2 * static_cast<std::size_t>(n_xy) + 1;
+  cands.reserve(side * side * (2 * static_cast<std::size_t>(n_yaw) + 1));
   std::vector<std::int64_t> cell_x(pts.size());
   std::vector<std::int64_t> cell_y(pts.size());
   Candidate best{0.0, 0.0, 0.0, -1.0};

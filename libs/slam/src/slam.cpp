@@ -69,7 +69,7 @@ SlamParams checked(SlamParams p) {
 }  // namespace
 
 Slam::Slam(SlamParams params)
-    : params_(checked(std::move(params))), map_(params_.map), matcher_(params_.matcher) {}
+    : params_(checked(params)), map_(params_.map), matcher_(params_.matcher) {}
 
 UpdateResult Slam::addScan(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
                            const Eigen::Matrix3d& odom_covariance, std::int64_t t_ns) {
