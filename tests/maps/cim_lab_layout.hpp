@@ -4,6 +4,7 @@
 // committed files against it. Layout described in config/maps/README.md.
 
 #include "amr/maps/occupancy_grid.hpp"
+#include "layout_util.hpp"
 
 namespace amr::maps::cim_lab {
 
@@ -24,9 +25,7 @@ inline constexpr double kInnerMaxY = 7.0;
 inline constexpr double kCorridorHalfWidthM = 1.0;
 
 // Axis-aligned rectangle [x0, x1) x [y0, y1) in the map frame (m).
-struct Rect {
-  double x0, x1, y0, y1;
-};
+using layout::Rect;
 
 // Door openings in the corridor walls and between rooms (see README for names).
 inline constexpr Rect kDoors[] = {

@@ -5,6 +5,7 @@
 
 #include "amr/maps/map_io.hpp"
 #include "amr/maps/occupancy_grid.hpp"
+#include "layout_util.hpp"
 
 namespace amr::maps::office {
 
@@ -22,9 +23,7 @@ inline constexpr double kInnerMinY = 0.0;
 inline constexpr double kInnerMaxY = 18.0;
 
 // Axis-aligned rectangle [x0, x1) x [y0, y1) in the map frame (m).
-struct Rect {
-  double x0, x1, y0, y1;
-};
+using layout::Rect;
 
 // Corridors: the main one along +x (centre line y = 9) and a spur south from it (centre x = 14).
 inline constexpr Rect kMainCorridor = {0.0, 28.0, 8.0, 10.0};
