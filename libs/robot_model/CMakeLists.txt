@@ -11,6 +11,7 @@ amr_add_library(amr_robot_model
     src/robot_model.cpp
     src/mecanum.cpp
     src/blocked_sectors.cpp
+    src/footprint.cpp
     src/xml_check.cpp
   PUBLIC_DEPS
     Eigen3::Eigen

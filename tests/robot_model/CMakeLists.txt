@@ -2,6 +2,7 @@ amr_add_test(test_robot_model
   SOURCES
     test_robot_model.cpp
     test_mecanum.cpp
+    test_footprint.cpp
   DEPS
     amr::amr_robot_model
     amr::amr_files
