@@ -81,6 +81,28 @@ TEST(SlamMap, ReturnMarksItsCellAndClearsBefore) {
   EXPECT_EQ(grid.at(f->x, f->y), -1) << "one pass (-0.4) is not yet free (< -0.6)";
 }
 
+// With the merge's returns: the bin (its nearest return, 3 m) clears up to the cell before its
+// range; every return is a hit, also one the bin lost (5 m beside it, seen past a door jamb).
+TEST(SlamMap, ReturnsAreHitsAndBinsOnlyClear) {
+  Slam slam(SlamParams{});
+  auto s = scan360(kNaN);
+  s.ranges_m[180] = 3.0F;
+  const std::vector<Eigen::Vector2d> returns = {{3.01, 0.0}, {5.01, 0.02}};
+  slam.addScan(s, returns, Pose2{}, Eigen::Matrix3d::Zero(), 0);
+  const auto& m = slam.logOddsMap();
+  EXPECT_FLOAT_EQ(logOddsAt(m, 3.01, 0.0), 0.85F) << "a hit, no miss from its own bin";
+  EXPECT_FLOAT_EQ(logOddsAt(m, 2.96, 0.0), -0.4F) << "the cell before it is cleared";
+  EXPECT_FLOAT_EQ(logOddsAt(m, 1.5, 0.0), -0.4F);
+  EXPECT_FLOAT_EQ(logOddsAt(m, 5.01, 0.02), 0.85F) << "the return the bin lost";
+  EXPECT_EQ(logOddsAt(m, 4.0, 0.0), 0.0F) << "no bin reached past 3 m: not cleared";
+  EXPECT_EQ(slam.counters().rays_no_information, 359U);
+  // Non-finite returns are skipped.
+  Slam other(SlamParams{});
+  const std::vector<Eigen::Vector2d> bad = {{std::nan(""), 0.0}, {3.01, 0.0}};
+  other.addScan(s, bad, Pose2{}, Eigen::Matrix3d::Zero(), 0);
+  EXPECT_FLOAT_EQ(logOddsAt(other.logOddsMap(), 3.01, 0.0), 0.85F);
+}
+
 TEST(SlamMap, GrowsAndKeepsItsContents) {
   LogOddsParams p;
   p.initial_size_m = 4.0;

@@ -117,6 +117,37 @@ void LogOddsMap::integrateRay(const Eigen::Vector2d& origin, const Eigen::Vector
   }
 }
 
+void LogOddsMap::integrateFree(const Eigen::Vector2d& origin, const Eigen::Vector2d& end) {
+  const Eigen::Vector2d e = geometry_.worldToCells(end);
+  const grid::Cell end_cell{static_cast<std::int64_t>(std::floor(e.x())),
+                            static_cast<std::int64_t>(std::floor(e.y()))};
+  if (!geometry_.size.contains(end_cell)) ++clipped_rays_;
+  const auto lo = static_cast<float>(params_.log_odds_min);
+  const auto hi = static_cast<float>(params_.log_odds_max);
+  const auto miss = static_cast<float>(params_.log_odds_miss);
+  const std::int64_t w = geometry_.size.width;
+  grid::traverse(geometry_, origin, end, [&](const grid::CellVisit& v) {
+    if (v.cell == end_cell) return grid::Visit::kStop;
+    float& c = cells_[static_cast<std::size_t>(v.cell.y * w + v.cell.x)];
+    c = std::clamp(c + miss, lo, hi);
+    return grid::Visit::kContinue;
+  });
+}
+
+void LogOddsMap::integrateHit(const Eigen::Vector2d& point) {
+  const Eigen::Vector2d e = geometry_.worldToCells(point);
+  const grid::Cell cell{static_cast<std::int64_t>(std::floor(e.x())),
+                        static_cast<std::int64_t>(std::floor(e.y()))};
+  if (!geometry_.size.contains(cell)) {
+    ++clipped_rays_;
+    return;
+  }
+  float& c = cells_[static_cast<std::size_t>(cell.y * geometry_.size.width + cell.x)];
+  c = std::clamp(c + static_cast<float>(params_.log_odds_hit),
+                 static_cast<float>(params_.log_odds_min),
+                 static_cast<float>(params_.log_odds_max));
+}
+
 maps::OccupancyGrid LogOddsMap::toOccupancyGrid() const {
   maps::OccupancyGrid g;
   g.resolution_m = geometry_.resolution_m;

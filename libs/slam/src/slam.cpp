@@ -73,6 +73,20 @@ Slam::Slam(SlamParams params)
 
 UpdateResult Slam::addScan(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
                            const Eigen::Matrix3d& odom_covariance, std::int64_t t_ns) {
+  return update(scan, nullptr, odom_pose, odom_covariance, t_ns);
+}
+
+UpdateResult Slam::addScan(const geometry::LaserScanData& scan,
+                           const std::vector<Eigen::Vector2d>& returns_base,
+                           const geometry::Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance,
+                           std::int64_t t_ns) {
+  return update(scan, &returns_base, odom_pose, odom_covariance, t_ns);
+}
+
+UpdateResult Slam::update(const geometry::LaserScanData& scan,
+                          const std::vector<Eigen::Vector2d>* returns_base,
+                          const geometry::Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance,
+                          std::int64_t t_ns) {
   ++counters_.scans;
   UpdateResult out;
   out.pose = pose_;
@@ -87,19 +101,28 @@ UpdateResult Slam::addScan(const geometry::LaserScanData& scan, const geometry::
   last_t_ns_ = t_ns;
 
   points_.clear();
-  for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
-    const double r = scan.ranges_m[i];
-    if (!finite(r) || r <= 0.0 || r > params_.max_update_range_m) continue;
-    const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
-    points_.emplace_back(r * std::cos(a), r * std::sin(a));
+  if (returns_base != nullptr) {
+    for (const Eigen::Vector2d& p : *returns_base) {
+      const double r = p.norm();
+      if (!finite(r) || r <= 0.0 || r > params_.max_update_range_m) continue;
+      points_.push_back(p);
+    }
+  } else {
+    for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
+      const double r = scan.ranges_m[i];
+      if (!finite(r) || r <= 0.0 || r > params_.max_update_range_m) continue;
+      const double a = scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
+      points_.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
   }
+  const bool hits_from_returns = returns_base != nullptr;
 
   if (!initialized_) {
     initialized_ = true;
     pose_ = params_.initial_pose;
     covariance_ = Eigen::Matrix3d::Zero();
     map_.reset(pose_.translation());
-    integrate(scan, pose_);
+    integrate(scan, pose_, hits_from_returns);
     last_update_pose_ = pose_;
     last_odom_ = odom_pose;
     last_odom_cov_ = odom_covariance;
@@ -152,7 +175,7 @@ UpdateResult Slam::addScan(const geometry::LaserScanData& scan, const geometry::
   const geometry::Pose2 moved = last_update_pose_.inverse() * pose_;
   if (std::hypot(moved.x, moved.y) > params_.min_travel_m ||
       std::abs(moved.yaw) > params_.min_rotation_rad) {
-    integrate(scan, pose_);
+    integrate(scan, pose_, hits_from_returns);
     last_update_pose_ = pose_;
     out.map_updated = true;
   }
@@ -161,7 +184,8 @@ UpdateResult Slam::addScan(const geometry::LaserScanData& scan, const geometry::
   return out;
 }
 
-void Slam::integrate(const geometry::LaserScanData& scan, const geometry::Pose2& pose) {
+void Slam::integrate(const geometry::LaserScanData& scan, const geometry::Pose2& pose,
+                     bool hits_from_returns) {
   ++counters_.map_updates;
   const Eigen::Vector2d origin = pose.translation();
   const double clear_range_m =
@@ -199,7 +223,15 @@ void Slam::integrate(const geometry::LaserScanData& scan, const geometry::Pose2&
       map_.integrateRay(origin, origin + clear_range_m * dir, false);
       continue;
     }
-    map_.integrateRay(origin, origin + r * dir, true);
+    if (hits_from_returns) {
+      map_.integrateFree(origin, origin + r * dir);
+    } else {
+      map_.integrateRay(origin, origin + r * dir, true);
+    }
+  }
+  if (hits_from_returns) {
+    for (const auto& p : points_)
+      map_.integrateHit(pose.transformPoint(p));
   }
 }
 

@@ -43,6 +43,10 @@ class LogOddsMap {
   /// One ray from `origin`: the cells crossed before `end` get a miss; the cell of `end` gets a
   /// hit when `hit` (a return), a miss as well when not (a free "+inf" ray ending at range_max).
   void integrateRay(const Eigen::Vector2d& origin, const Eigen::Vector2d& end, bool hit);
+  /// A miss for every cell the ray crosses before the cell of `end` (not that cell).
+  void integrateFree(const Eigen::Vector2d& origin, const Eigen::Vector2d& end);
+  /// A hit for the cell of `point` (nothing outside the grid: counted as clipped).
+  void integrateHit(const Eigen::Vector2d& point);
 
   const grid::GridGeometry& geometry() const { return geometry_; }
   const LogOddsParams& params() const { return params_; }

@@ -77,6 +77,15 @@ class Slam {
   /// stamp, `odom_covariance` its (x, y, yaw) covariance as the odometry reports it.
   UpdateResult addScan(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
                        const Eigen::Matrix3d& odom_covariance, std::int64_t t_ns);
+  /// As above, with every real return of the same merge in the base frame as well (the fused
+  /// `/scan_points`, x and y): a `/scan` bin keeps only its nearest return, so a wall seen
+  /// through a door beside its jamb, or a far wall between two near returns of the other lidar,
+  /// is lost from it. The returns are matched and marked as hits; the bins only clear (up to the
+  /// cell before their range; +inf as above). Non-finite returns are skipped.
+  UpdateResult addScan(const geometry::LaserScanData& scan,
+                       const std::vector<Eigen::Vector2d>& returns_base,
+                       const geometry::Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance,
+                       std::int64_t t_ns);
 
   bool initialized() const { return initialized_; }
   geometry::Pose2 pose() const { return pose_; }  // map -> base, last scan
@@ -88,7 +97,13 @@ class Slam {
   const SlamParams& params() const { return params_; }
 
  private:
-  void integrate(const geometry::LaserScanData& scan, const geometry::Pose2& pose);
+  UpdateResult update(const geometry::LaserScanData& scan,
+                      const std::vector<Eigen::Vector2d>* returns_base,
+                      const geometry::Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance,
+                      std::int64_t t_ns);
+  // `returns_base` null: hits from the bins; else hits from the returns (points_), bins clear.
+  void integrate(const geometry::LaserScanData& scan, const geometry::Pose2& pose,
+                 bool hits_from_returns);
 
   SlamParams params_;
   LogOddsMap map_;
@@ -102,7 +117,7 @@ class Slam {
   geometry::Pose2 map_to_odom_;
   geometry::Pose2 last_update_pose_;  // where the map last got a scan
   SlamCounters counters_;
-  std::vector<Eigen::Vector2d> points_;  // reused
+  std::vector<Eigen::Vector2d> points_;  // the returns matched and (with returns) marked; reused
 };
 
 }  // namespace amr::slam
