@@ -69,6 +69,10 @@ std::map<std::string, Expectation> expectations() {
       {"base/clear_errors", state},
       {"cmd_vel", state},
       {"map", latched},
+      // Nav2 AMCL publishes /amcl_pose reliable, transient local, keep last 1; RViz's
+      // "2D Pose Estimate" tool publishes /initialpose reliable, volatile, keep last 1.
+      {"amcl_pose", latched},
+      {"initialpose", state},
       {"plan", state},
       {"tracked_obstacles", state},
       {"navigate/goal", state},

@@ -51,6 +51,9 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kCmdVel, Twist, "cmd_vel", command(kCommandLease))                                          \
   /* Maps, plans and navigation */                                                              \
   X(kMap, OccupancyGrid, "map", latched())                                                      \
+  /* amr_mapping localization: Nav2 AMCL's QoS (latched pose; RViz's initial pose tool) */      \
+  X(kAmclPose, PoseWithCovarianceStamped, "amcl_pose", latched())                               \
+  X(kInitialPose, PoseWithCovarianceStamped, "initialpose", state(1))                           \
   X(kPlan, Path, "plan", state(1))                                                              \
   X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
   /* goals are acknowledged on navigate/status, not latched (docs/navigation-protocol.md) */    \

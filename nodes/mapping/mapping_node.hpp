@@ -1,0 +1,157 @@
+// amr_mapping: one executable, parameter `mode`.
+//  - slam: amr_slam's online SLAM on /scan (base_footprint) and the odometry (odom ->
+//    base_footprint on /tf at each scan's stamp, /odometry/filtered for its covariance);
+//    publishes /map (latched, at most map_rate_hz) and map -> odom on /tf.
+//  - localization: loads a Nav2 map (map_yaml), serves it on /map latched as map_server does, and
+//    runs amr_localization's Monte Carlo localizer; the initial pose from parameters or from
+//    /initialpose (RViz); publishes /amcl_pose and map -> odom on /tf, post-dated by
+//    transform_tolerance_s as AMCL does.
+// Each /scan waits in a tf MessageFilter until odom -> scan frame is known at its rays. Bad input
+// (a scan in an unknown frame, a NaN /initialpose, odometry going back in time) is refused or
+// handled, counted and named on /diagnostics; the node keeps running. docs/mapping.md.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "amr/geometry/laser_scan.hpp"
+#include "amr/localization/monte_carlo_localizer.hpp"
+#include "amr/maps/occupancy_grid.hpp"
+#include "amr/msg/types.hpp"
+#include "amr/runtime/diagnostics.hpp"
+#include "amr/runtime/node.hpp"
+#include "amr/slam/slam.hpp"
+#include "amr/tf/transform_buffer.hpp"
+#include "amr/tf_ros/message_filter.hpp"
+#include "amr/tf_ros/transform_broadcaster.hpp"
+#include "amr/tf_ros/transform_listener.hpp"
+
+namespace amr::mapping {
+
+enum class Mode { kSlam, kLocalization };
+enum class InitialPoseMode { kNone, kPose, kUniform };
+
+class Mapping {
+ public:
+  struct InitialPoseParams {
+    InitialPoseMode mode = InitialPoseMode::kNone;
+    double x_m = 0.0;
+    double y_m = 0.0;
+    double yaw_rad = 0.0;
+    double std_xy_m = 0.25;     // AMCL's initial_cov_xx/yy 0.25 m^2 is 0.5 m; tighter is usual
+    double std_yaw_rad = 0.26;  // AMCL's initial_cov_aa 0.068 rad^2
+  };
+
+  struct Params {
+    Mode mode = Mode::kSlam;
+    std::string map_yaml;  // localization: Nav2 map YAML (relative: cwd, then the repository)
+    std::string map_frame = "map";
+    std::string odom_frame = "odom";
+    std::string base_frame = "base_footprint";
+    std::string scan_topic = "scan";
+    std::string odometry_topic = "odometry/filtered";  // empty: no odometry covariance
+    double transform_tolerance_s = 0.5;                // map -> odom post-dated by this
+    double map_rate_hz = 0.5;                          // slam: /map at most this often
+    std::int32_t filter_queue_size = 10;
+    double filter_timeout_s = 0.3;
+    InitialPoseParams initial_pose;
+    slam::SlamParams slam;
+    std::int64_t slam_min_points = 30;  // slam.matcher.min_points (size_t in the library)
+    localization::LocalizerParams localization;
+    std::int64_t localization_seed = 1;  // localization.seed (uint64 in the library)
+    double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
+
+    slam::SlamParams slamParams() const;
+    localization::LocalizerParams localizerParams() const;
+    std::vector<std::string> validate() const;
+  };
+
+  static void declareParams(params::Registry& r, Params& p);
+  Mapping(Node& node, const Params& p);
+
+ private:
+  // One kind of bad input: how often, when last (node clock) and what.
+  struct Problem {
+    std::uint64_t count = 0;
+    std::int64_t last_ns = 0;
+    std::string detail;
+    void note(std::int64_t now_ns, std::string what) {
+      ++count;
+      last_ns = now_ns;
+      detail = std::move(what);
+    }
+    bool recent(std::int64_t now_ns, double window_s) const;
+  };
+
+  std::optional<geometry::LaserScanData> fromScan(const msg::LaserScan& m);
+  void onScan(const geometry::LaserScanData& scan);
+  void onInitialPose(const msg::PoseWithCovarianceStamped& m);
+  void processSlam(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
+                   std::int64_t t_ns);
+  void processLocalization(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
+                           std::int64_t t_ns);
+  void applyInitialPose(const geometry::Pose2& pose, const Eigen::Matrix3d& covariance);
+  void publishMapToOdom(std::int64_t scan_stamp_ns);
+  void publishPose(std::int64_t stamp_ns);
+  void publishMap();
+  void reportInput(DiagnosticStatusBuilder& s);
+  void reportOdometry(DiagnosticStatusBuilder& s);
+  void reportInitialPose(DiagnosticStatusBuilder& s);
+  void reportEstimator(DiagnosticStatusBuilder& s);
+
+  Node& node_;
+  Params p_;
+  tf::TransformBuffer buffer_;
+  tf_ros::TransformListener listener_;
+  tf_ros::TransformBroadcaster broadcaster_;
+  std::unique_ptr<slam::Slam> slam_;
+  std::unique_ptr<localization::MonteCarloLocalizer> mcl_;
+  maps::OccupancyGrid grid_;  // localization: the map served; slam: the last published
+  msg::OccupancyGrid map_msg_{};
+  msg::PoseWithCovarianceStamped pose_msg_{};
+
+  // Inputs.
+  std::uint64_t scans_received_ = 0;
+  std::uint64_t scans_used_ = 0;
+  std::uint64_t window_scans_ = 0;
+  std::int64_t last_scan_rx_ns_ = 0;
+  std::uint64_t before_clock_ = 0;
+  Problem unknown_frame_;   // not base_frame, and no transform to it at all
+  Problem not_base_frame_;  // slam: a scan of a sensor frame (the library needs base_frame)
+  Problem filter_drop_;     // dropped by the tf filter (last reason)
+  Problem odometry_backwards_;
+  Problem no_odometry_;  // the lookup failed after delivery (cleared buffer)
+  Problem initial_pose_rejected_;
+  std::uint64_t initial_poses_ = 0;
+  std::uint64_t odometry_received_ = 0;
+  std::optional<Eigen::Matrix3d> odom_covariance_;
+  std::int64_t last_odom_stamp_ns_ = 0;  // stamp of the last scan's odometry used
+  std::int64_t time_offset_ns_ = 0;      // added to stamps so the libraries' time never goes back
+  bool time_started_ = false;
+
+  // Outputs.
+  std::optional<geometry::Pose2> map_to_odom_;
+  std::string last_status_ = "none";
+  std::uint64_t updates_ = 0;
+  std::uint64_t poses_published_ = 0;
+  std::uint64_t maps_published_ = 0;
+  bool map_dirty_ = false;
+  localization::UpdateReport last_report_;
+  std::vector<Eigen::Vector2d> points_;  // reused
+
+  std::unique_ptr<tf_ros::MessageFilter<geometry::LaserScanData>> scan_filter_;
+  std::shared_ptr<dds::Subscription<msg::LaserScan>> scan_sub_;
+  std::shared_ptr<dds::Subscription<msg::Odometry>> odom_sub_;
+  std::shared_ptr<dds::Subscription<msg::PoseWithCovarianceStamped>> initial_pose_sub_;
+  std::shared_ptr<dds::Publisher<msg::OccupancyGrid>> map_pub_;
+  std::shared_ptr<dds::Publisher<msg::PoseWithCovarianceStamped>> pose_pub_;
+  std::uint64_t map_timer_ = 0;
+  DiagnosticsUpdater diagnostics_;
+};
+
+}  // namespace amr::mapping
