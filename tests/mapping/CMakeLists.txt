@@ -1,0 +1,8 @@
+# amr_mapping as a process: fed by the test (synthetic room, test-driven /clock), and beside
+# amr_simulator and amr_scan_fusion on cim_lab (DDS, own domain per test process).
+amr_add_test(test_mapping_node
+  SOURCES test_mapping_node.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 180)
+target_include_directories(test_mapping_node PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_mapping_node amr_mapping)
