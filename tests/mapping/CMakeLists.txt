@@ -6,3 +6,11 @@ amr_add_test(test_mapping_node
   TIMEOUT 180)
 target_include_directories(test_mapping_node PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_mapping_node amr_mapping)
+
+amr_add_test(test_mapping_sim
+  SOURCES test_mapping_sim.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 180)
+target_include_directories(test_mapping_sim PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_mapping_sim amr_mapping amr_simulator amr_robot_state_publisher
+  amr_scan_fusion amr)
