@@ -264,3 +264,25 @@ TEST(ObstacleLayer, ParamsValidate) {
   EXPECT_FALSE(p.validate().empty());
   EXPECT_THROW(cm::ObstacleLayer{p}, std::invalid_argument);
 }
+
+// appendScan places rays with the sensor's pose in the costmap frame and sorts them by meaning.
+TEST(ObstacleLayer, AppendScanUsesTheSensorPose) {
+  amr::geometry::LaserScanData scan;
+  scan.angle_min_rad = -0.5;
+  scan.angle_increment_rad = 0.5;
+  scan.range_min_m = 0.2;
+  scan.range_max_m = 8.0;
+  scan.ranges_m = {kInf, 2.0F, 0.1F};  // +inf, a return, closer than range_min (no information)
+  cm::Observation obs;
+  cm::appendScan(scan, {1.0, 2.0, std::numbers::pi / 2.0}, 0.3, obs);
+  EXPECT_DOUBLE_EQ(obs.origin_m.x(), 1.0);
+  EXPECT_DOUBLE_EQ(obs.origin_m.y(), 2.0);
+  ASSERT_EQ(obs.points.size(), 1U);  // the 0 rad ray points along +y of the frame
+  EXPECT_NEAR(obs.points[0].x(), 1.0F, 1e-6F);
+  EXPECT_NEAR(obs.points[0].y(), 4.0F, 1e-6F);
+  EXPECT_FLOAT_EQ(obs.points[0].z(), 0.3F);
+  ASSERT_EQ(obs.free_rays.size(), 1U);
+  EXPECT_NEAR(obs.free_rays[0].direction.x(), std::cos(std::numbers::pi / 2.0 - 0.5), 1e-12);
+  EXPECT_NEAR(obs.free_rays[0].direction.y(), std::sin(std::numbers::pi / 2.0 - 0.5), 1e-12);
+  EXPECT_DOUBLE_EQ(obs.free_rays[0].range_m, 8.0);
+}
