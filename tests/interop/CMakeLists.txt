@@ -16,4 +16,4 @@ amr_add_test(test_interop
   SERIAL)
 target_include_directories(test_interop PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_interop amr_interop_peer amr_mecanum_base amr_simulator
-                 amr_robot_state_publisher amr_scan_monitor amr)
+                 amr_robot_state_publisher amr_scan_monitor amr_mapping amr)

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -29,7 +30,9 @@
 #include <vector>
 
 #include "diagnostic_msgs/msg/DiagnosticArray.h"
+#include "geometry_msgs/msg/PoseWithCovarianceStamped.h"
 #include "geometry_msgs/msg/Twist.h"
+#include "nav_msgs/msg/OccupancyGrid.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "rosgraph_msgs/msg/Clock.h"
 #include "sensor_msgs/msg/JointState.h"
@@ -417,6 +420,34 @@ void printTwist(const void* p) {
   std::printf("twist vx=%.4f vy=%.4f wz=%.4f\n", m.linear.x, m.linear.y, m.angular.z);
 }
 
+// Cell counts and the FNV-1a hash of the cells (row-major, bottom row first, as sent).
+void printMap(const void* p) {
+  const auto& m = *static_cast<const nav_msgs_msg_dds__OccupancyGrid_*>(p);
+  std::uint32_t hash = 2166136261U;
+  unsigned occupied = 0, free_cells = 0, unknown = 0;
+  for (uint32_t i = 0; i < m.data._length; ++i) {
+    const int v = m.data._buffer[i];
+    occupied += v == 100 ? 1 : 0;
+    free_cells += v == 0 ? 1 : 0;
+    unknown += v == -1 ? 1 : 0;
+    hash = (hash ^ static_cast<std::uint8_t>(v)) * 16777619U;
+  }
+  std::printf(
+      "map frame=%s width=%u height=%u resolution=%.4f origin_x=%.4f origin_y=%.4f cells=%u "
+      "occupied=%u free=%u unknown=%u hash=%08x\n",
+      str(m.header.frame_id), m.info.width, m.info.height, m.info.resolution,
+      m.info.origin.position.x, m.info.origin.position.y, m.data._length, occupied, free_cells,
+      unknown, hash);
+}
+
+void printPoseWithCovariance(const void* p) {
+  const auto& m = *static_cast<const geometry_msgs_msg_dds__PoseWithCovarianceStamped_*>(p);
+  const auto& pose = m.pose.pose;
+  std::printf("pose frame=%s stamp=%.6f x=%.4f y=%.4f yaw=%.4f cov_xx=%.6f cov_yy=%.6f\n",
+              str(m.header.frame_id), stampS(m.header.stamp), pose.position.x, pose.position.y,
+              yawOf(pose.orientation), m.pose.covariance[0], m.pose.covariance[7]);
+}
+
 struct TypeEntry {
   const dds_topic_descriptor_t* desc;
   void (*print)(const void*);
@@ -432,6 +463,9 @@ const TypeEntry& typeByName(const std::string& ros_type) {
       {"rosgraph_msgs/msg/Clock", {&rosgraph_msgs_msg_dds__Clock__desc, printClock}},
       {"sensor_msgs/msg/JointState", {&sensor_msgs_msg_dds__JointState__desc, printJointState}},
       {"geometry_msgs/msg/Twist", {&geometry_msgs_msg_dds__Twist__desc, printTwist}},
+      {"nav_msgs/msg/OccupancyGrid", {&nav_msgs_msg_dds__OccupancyGrid__desc, printMap}},
+      {"geometry_msgs/msg/PoseWithCovarianceStamped",
+       {&geometry_msgs_msg_dds__PoseWithCovarianceStamped__desc, printPoseWithCovariance}},
   };
   const auto it = types.find(ros_type);
   if (it == types.end()) usage("unsupported type " + ros_type);

@@ -9,6 +9,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -357,9 +359,64 @@ TEST_F(Interop, RobotStatePublisherQosReceivesJointStates) {
   }
 }
 
-// TODO(issue 12): /map (latched, transient local + reliable + keep last 1, as RViz's map display
-// and `ros2 topic echo --qos-durability transient_local` read it) once a node publishes it; no
-// node publishes /map today (`amr_interop_peer sub /map` needs an OccupancyGrid printer then).
+// ---- Our writer, peer reader: /map from amr_mapping --------------------------------------------
+
+// RViz's map display and `ros2 topic echo --qos-durability transient_local` read /map reliable,
+// transient local, keep last 1. The peer joins after amr_mapping (localization mode) published
+// the map once, as map_server does, and still gets it, cell for cell.
+TEST_F(Interop, LatchedQosReceivesMapFromMapping) {
+  const std::string base = "/tmp/" + amr::test::unique("amr_interop_map");
+  constexpr int kW = 40;
+  constexpr int kH = 30;
+  std::vector<int> cells(static_cast<std::size_t>(kW) * kH, 0);  // row 0 at the bottom
+  for (int j = 0; j < kH; ++j) {
+    for (int i = 0; i < kW; ++i) {
+      int& v = cells[static_cast<std::size_t>(j) * kW + i];
+      if (i == 0 || j == 0 || i == kW - 1 || j == kH - 1) v = 100;
+      if (i >= 30 && j >= 20 && i < kW - 1 && j < kH - 1) v = -1;  // an unknown corner
+    }
+  }
+  {
+    std::ofstream pgm(base + ".pgm", std::ios::binary);
+    pgm << "P5\n" << kW << " " << kH << "\n255\n";
+    for (int j = kH - 1; j >= 0; --j)
+      for (int i = 0; i < kW; ++i) {
+        const int v = cells[static_cast<std::size_t>(j) * kW + i];
+        pgm.put(static_cast<char>(v == 100 ? 0 : v == 0 ? 254 : 205));
+      }
+    std::ofstream(base + ".yaml") << "image: " << base << ".pgm\nresolution: 0.05\n"
+                                  << "origin: [-1.0, 2.5, 0.0]\nnegate: 0\n"
+                                  << "occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  }
+  std::uint32_t hash = 2166136261U;  // FNV-1a, as the peer prints it
+  unsigned occupied = 0, unknown = 0;
+  for (const int v : cells) {
+    hash = (hash ^ static_cast<std::uint8_t>(static_cast<std::int8_t>(v))) * 16777619U;
+    occupied += v == 100 ? 1 : 0;
+    unknown += v == -1 ? 1 : 0;
+  }
+  ChildProcess mapping(bin("amr_mapping"), {"--name", "mapping", "--param", "mode:=localization",
+                                            "--param", "map_yaml:=" + base + ".yaml"});
+  ASSERT_TRUE(mapping.waitForOutput("serving", 15s)) << mapping.output();
+  auto sub = subscribe("/map", "nav_msgs/msg/OccupancyGrid", "latched", 1);
+  ASSERT_EQ(sub->wait(30s), 0) << sub->output() << mapping.output();
+  const auto maps = samples(*sub, "map");
+  ASSERT_EQ(maps.size(), 1U) << sub->output();
+  const Fields& m = maps[0];
+  EXPECT_EQ(m.at("frame"), "map");
+  EXPECT_EQ(m.at("width"), std::to_string(kW));
+  EXPECT_EQ(m.at("height"), std::to_string(kH));
+  EXPECT_NEAR(num(m, "resolution"), 0.05, 1e-6);
+  EXPECT_NEAR(num(m, "origin_x"), -1.0, 1e-9);
+  EXPECT_NEAR(num(m, "origin_y"), 2.5, 1e-9);
+  EXPECT_EQ(m.at("occupied"), std::to_string(occupied));
+  EXPECT_EQ(m.at("unknown"), std::to_string(unknown));
+  char expected_hash[16];
+  std::snprintf(expected_hash, sizeof expected_hash, "%08x", hash);
+  EXPECT_EQ(m.at("hash"), expected_hash);
+  ::unlink((base + ".yaml").c_str());
+  ::unlink((base + ".pgm").c_str());
+}
 
 // ---- Peer writer, our reader: /scan_front into amr_scan_monitor ---------------------------------
 
