@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The demo: the simulated Scout mini in the corridor_static scenario (config/launch/demo.yaml:
-# simulator, robot_state_publisher, odom_fusion, scan_fusion, scan_monitor), inspected with the
+# simulator, robot_state_publisher, odom_fusion, scan_fusion, mapping, scan_monitor), inspected with the
 # CLI.
 # Navigation nodes do not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic
 # pub, 0.3 m/s straight ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
@@ -53,6 +53,7 @@ sleep 1  # the base stops by itself (cmd_timeout)
 end_pose=$(position /sim/ground_truth || true)
 odom_pose=$(position /odom || true)
 fused_pose=$(position /odometry/filtered || true)
+amcl_pose=$(position /amcl_pose || true)
 
 if [ "$SECONDS_TO_RUN" = "0" ]; then
   echo "=== demo running; Ctrl-C to stop"
@@ -74,5 +75,6 @@ echo "  /scan rate (fused):  ${fused_rate:-none} Hz (one per completed revolutio
 echo "  robot (true pose):   ${start_pose:-?} m before the drive, ${end_pose:-?} m after"
 echo "  /odom after drive:   ${odom_pose:-?} m (encoder odometry, starts at (0, 0))"
 echo "  /odometry/filtered:  ${fused_pose:-?} m (wheels + IMU, amr_odom_fusion; owns odom tf)"
+echo "  /amcl_pose:          ${amcl_pose:-?} m (amr_mapping's localization in the cim_lab map)"
 echo "  collisions:          ${collisions}"
 echo "=== demo done"
