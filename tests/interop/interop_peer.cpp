@@ -426,7 +426,7 @@ void printMap(const void* p) {
   std::uint32_t hash = 2166136261U;
   unsigned occupied = 0, free_cells = 0, unknown = 0;
   for (uint32_t i = 0; i < m.data._length; ++i) {
-    const int v = m.data._buffer[i];
+    const std::int8_t v = m.data._buffer[i];
     occupied += v == 100 ? 1 : 0;
     free_cells += v == 0 ? 1 : 0;
     unknown += v == -1 ? 1 : 0;
