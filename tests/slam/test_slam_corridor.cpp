@@ -107,8 +107,11 @@ TEST(SlamCorridor, CimLabDownAndBackMatchesTheGroundTruth) {
   auto stage = std::make_shared<SlamStage>(h, sp);
   h.addStage(stage);
   auto driver = std::make_shared<Driver>();
-  h.setCommandSource(
-      [driver](double, const Harness& hh) { return (*driver)(hh.world().truth().pose); });
+  // Standing still until the first scan: the map frame is the base at that scan
+  // (initial_pose), so the ground truth's frame only if the robot has not moved yet.
+  h.setCommandSource([driver, stage](double, const Harness& hh) {
+    return stage->slam.initialized() ? (*driver)(hh.world().truth().pose) : Twist2{};
+  });
   while (driver->phase != 3 && h.timeS() < 200.0)
     h.runFor(1.0);
   h.runFor(2.0);  // stopped: the last scans see the robot at rest
