@@ -73,6 +73,12 @@ std::map<std::string, Expectation> expectations() {
       // "2D Pose Estimate" tool publishes /initialpose reliable, volatile, keep last 1.
       {"amcl_pose", latched},
       {"initialpose", state},
+      // Nav2's Costmap2DPublisher: the costmap and its updates reliable, transient local, keep
+      // last 1 (RViz's map display subscribes to both).
+      {"global_costmap/costmap", latched},
+      {"global_costmap/costmap_updates", latched},
+      {"local_costmap/costmap", latched},
+      {"local_costmap/costmap_updates", latched},
       {"plan", state},
       {"tracked_obstacles", state},
       {"navigate/goal", state},

@@ -54,6 +54,11 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   /* amr_mapping localization: Nav2 AMCL's QoS (latched pose; RViz's initial pose tool) */      \
   X(kAmclPose, PoseWithCovarianceStamped, "amcl_pose", latched())                               \
   X(kInitialPose, PoseWithCovarianceStamped, "initialpose", state(1))                           \
+  /* amr_costmap: Nav2's Costmap2DPublisher QoS (reliable, transient local, keep last 1) */     \
+  X(kGlobalCostmap, OccupancyGrid, "global_costmap/costmap", latched())                         \
+  X(kGlobalCostmapUpdates, OccupancyGridUpdate, "global_costmap/costmap_updates", latched())    \
+  X(kLocalCostmap, OccupancyGrid, "local_costmap/costmap", latched())                           \
+  X(kLocalCostmapUpdates, OccupancyGridUpdate, "local_costmap/costmap_updates", latched())      \
   X(kPlan, Path, "plan", state(1))                                                              \
   X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
   /* goals are acknowledged on navigate/status, not latched (docs/navigation-protocol.md) */    \

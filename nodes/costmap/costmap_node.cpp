@@ -1,0 +1,500 @@
+#include "costmap_node.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "amr/costmap/footprint.hpp"
+#include "amr/robot_model/footprint.hpp"
+#include "amr/robot_model/robot_model.hpp"
+#include "amr/runtime/config_path.hpp"
+#include "amr/runtime/run_node.hpp"
+#include "amr/runtime/topics.hpp"
+
+namespace amr::costmap_node {
+
+namespace {
+
+constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
+
+double seconds(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-9;
+}
+
+void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& errors,
+                 const std::string& prefix) {
+  for (const auto& e : errors)
+    out.push_back(prefix + e);
+}
+
+std::vector<Eigen::Vector2d> polygonOf(const std::vector<double>& xy) {
+  std::vector<Eigen::Vector2d> polygon;
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
+    polygon.emplace_back(xy[i], xy[i + 1]);
+  return polygon;
+}
+
+std::vector<Eigen::Vector2d> footprintOf(const CostmapNode::Params& p) {
+  if (!p.footprint.empty()) return polygonOf(p.footprint);
+  try {
+    const auto model =
+        robot_model::loadUrdfFile(resolveConfigPath(p.robot_description_file, AMR_SOURCE_DIR));
+    return robot_model::footprintPolygon(model, {.links = p.footprint_links});
+  } catch (const robot_model::RobotModelError& e) {
+    throw ConfigError(std::string("robot_description_file: ") + e.what());
+  }
+}
+
+std::string describe(const costmap::CellBox& b) {
+  if (b.empty()) return "none";
+  return std::to_string(b.width()) + "x" + std::to_string(b.height()) + " at (" +
+         std::to_string(b.min_x) + ", " + std::to_string(b.min_y) + ")";
+}
+
+const topics::Topic<msg::OccupancyGrid>& costmapTopic(Instance i) {
+  return i == Instance::kGlobal ? topics::kGlobalCostmap : topics::kLocalCostmap;
+}
+const topics::Topic<msg::OccupancyGridUpdate>& updatesTopic(Instance i) {
+  return i == Instance::kGlobal ? topics::kGlobalCostmapUpdates : topics::kLocalCostmapUpdates;
+}
+
+}  // namespace
+
+void CostmapNode::Problem::note(std::int64_t now_ns, std::string what) {
+  ++count;
+  last_ns = now_ns;
+  detail = std::move(what);
+}
+
+std::vector<std::string> CostmapNode::Params::validate() const {
+  std::vector<std::string> errors;
+  if (global_frame.empty()) errors.emplace_back("global_frame must not be empty");
+  if (robot_base_frame.empty()) errors.emplace_back("robot_base_frame must not be empty");
+  if (!global_frame.empty() && global_frame == robot_base_frame)
+    errors.emplace_back("global_frame and robot_base_frame must differ");
+  addPrefixed(errors, costmap.validate(), "");
+  // A map's own size is bounded by its message; the configured one must be too.
+  constexpr double kMaxCells = 25e6;
+  if (costmap.resolution_m > 0.0 &&
+      (costmap.width_m / costmap.resolution_m) * (costmap.height_m / costmap.resolution_m) >
+          kMaxCells)
+    errors.emplace_back("width_m x height_m at resolution_m is more than 25 million cells");
+  if (!static_enabled && !obstacle_enabled)
+    errors.emplace_back("static_layer.enabled or obstacle_layer.enabled is needed");
+  if (static_enabled) {
+    if (costmap.rolling_window)
+      errors.emplace_back(
+          "static_layer.enabled needs rolling_window false (a rolling window has no map)");
+    if (map_topic.empty()) errors.emplace_back("static_layer.map_topic must not be empty");
+    addPrefixed(errors, static_layer.validate(), "static_layer.");
+  }
+  if (obstacle_enabled) {
+    if (points_topic.empty()) errors.emplace_back("obstacle_layer.points_topic must not be empty");
+    addPrefixed(errors, obstacle_layer.validate(), "obstacle_layer.");
+  }
+  if (inflation_enabled) {
+    addPrefixed(errors, inflation_layer.validate(), "inflation_layer.");
+    if (!footprint.empty()) {
+      if (footprint.size() % 2 != 0)
+        errors.emplace_back("footprint must hold pairs [x0, y0, x1, y1, ...]");
+      else
+        addPrefixed(errors, costmap::validateFootprint(polygonOf(footprint)), "footprint: ");
+    } else if (robot_description_file.empty()) {
+      errors.emplace_back("robot_description_file is empty and no footprint given");
+    }
+  }
+  if (!std::isfinite(filter_timeout_s) || filter_timeout_s <= 0.0)
+    errors.emplace_back("filter_timeout_s must be > 0");
+  return errors;
+}
+
+void CostmapNode::declareParams(params::Registry& r, Params& p) {
+  r.declareEnum("instance", p.instance,
+                {{"global", Instance::kGlobal}, {"local", Instance::kLocal}},
+                {.description = "publishes global_costmap/costmap and global_costmap/"
+                                "costmap_updates, or local_costmap/..."});
+  r.declare("global_frame", p.global_frame,
+            {.description = "the costmap's frame (map for the global, odom for the local)"});
+  r.declare("robot_base_frame", p.robot_base_frame,
+            {.description = "the robot's frame: the rolling window centres on its origin"});
+  auto& c = p.costmap;
+  r.declare("resolution_m", c.resolution_m,
+            {.description = "cell edge (a static map's own resolution replaces it)",
+             .unit = "m",
+             .min = 0.005,
+             .max = 10.0});
+  r.declare("width_m", c.width_m,
+            {.description = "rolling window (or global costmap without a map) along x",
+             .unit = "m",
+             .min = 0.1,
+             .max = 10000.0});
+  r.declare("height_m", c.height_m,
+            {.description = "the same along y", .unit = "m", .min = 0.1, .max = 10000.0});
+  r.declare("origin_x_m", c.origin_x_m,
+            {.description = "global costmap without a static map: corner of cell (0, 0)",
+             .unit = "m",
+             .min = -1e6,
+             .max = 1e6});
+  r.declare("origin_y_m", c.origin_y_m,
+            {.description = "the same along y", .unit = "m", .min = -1e6, .max = 1e6});
+  r.declare("rolling_window", c.rolling_window,
+            {.description = "centred on the robot at every update, aligned with the frame's axes"});
+  r.declare("track_unknown_space", c.track_unknown_space,
+            {.description = "cells no layer knows are unknown (255) instead of free (0)"});
+
+  auto s = r.group("static_layer");
+  s.declare("enabled", p.static_enabled, {.description = "the static layer, from map_topic"});
+  s.declare("map_topic", p.map_topic,
+            {.description = "nav_msgs/OccupancyGrid, latched; its frame must be global_frame"});
+  s.declare("lethal_threshold", p.static_layer.lethal_threshold,
+            {.description = "occupancy at and above which a cell is lethal", .min = 1, .max = 100});
+  s.declare("track_unknown_space", p.static_layer.track_unknown_space,
+            {.description = "unknown map cells (-1) stay unknown (255); false: free"});
+  s.declare("trinary_costmap", p.static_layer.trinary_costmap,
+            {.description = "free / lethal / unknown only; false: occupancy scaled to costs"});
+  s.declare("use_maximum", p.static_layer.use_maximum,
+            {.description = "take the maximum with the master instead of overwriting it"});
+
+  auto o = r.group("obstacle_layer");
+  auto& op = p.obstacle_layer;
+  o.declare("enabled", p.obstacle_enabled,
+            {.description = "the obstacle layer, from points_topic (marks returns, clears by ray "
+                            "tracing from the cloud frame's origin)"});
+  o.declare("points_topic", p.points_topic,
+            {.description = "sensor_msgs/PointCloud2 with float32 x, y, z (scan fusion's "
+                            "/scan_points in base_footprint)"});
+  o.declare("obstacle_min_range_m", op.obstacle_min_range_m,
+            {.description = "returns nearer (planar) do not mark",
+             .unit = "m",
+             .min = 0.0,
+             .max = 100.0});
+  o.declare("obstacle_max_range_m", op.obstacle_max_range_m,
+            {.description = "returns farther (planar) do not mark",
+             .unit = "m",
+             .min = 0.0,
+             .max = 100.0});
+  o.declare("raytrace_min_range_m", op.raytrace_min_range_m,
+            {.description = "clearing starts this far along a ray",
+             .unit = "m",
+             .min = 0.0,
+             .max = 100.0});
+  o.declare("raytrace_max_range_m", op.raytrace_max_range_m,
+            {.description = "clearing stops this far along a ray",
+             .unit = "m",
+             .min = 0.0,
+             .max = 100.0});
+  o.declare("min_obstacle_height_m", op.min_obstacle_height_m,
+            {.description = "returns lower (z in global_frame) neither mark nor clear",
+             .unit = "m",
+             .min = -10.0,
+             .max = 10.0});
+  o.declare("max_obstacle_height_m", op.max_obstacle_height_m,
+            {.description = "returns higher neither mark nor clear",
+             .unit = "m",
+             .min = -10.0,
+             .max = 10.0});
+  o.declare("track_unknown_space", op.track_unknown_space,
+            {.description = "cells never seen are unknown in the layer instead of free"});
+  o.declareEnum("combination_method", op.combination_method,
+                {{"max", costmap::CombinationMethod::kMax},
+                 {"overwrite", costmap::CombinationMethod::kOverwrite}},
+                {.description = "max: the maximum with the layers below; overwrite: replaces "
+                                "them where the layer knows the cell"});
+
+  auto in = r.group("inflation_layer");
+  auto& ip = p.inflation_layer;
+  in.declare("enabled", p.inflation_enabled,
+             {.description = "the inflation layer, from the robot's footprint"});
+  in.declare("inflation_radius_m", ip.inflation_radius_m,
+             {.description = "costs fall to 0 this far from a lethal cell",
+              .unit = "m",
+              .min = 0.0,
+              .max = 50.0});
+  in.declare("cost_scaling_factor", ip.cost_scaling_factor,
+             {.description = "rate of the exponential decay (costmap_2d)",
+              .unit = "1/m",
+              .min = 0.0,
+              .max = 1000.0});
+  in.declare("inflate_unknown", ip.inflate_unknown,
+             {.description = "unknown cells take any inflated cost"});
+  in.declare("inflate_around_unknown", ip.inflate_around_unknown,
+             {.description = "unknown cells are inflated like lethal ones"});
+
+  r.declare("robot_description_file", p.robot_description_file,
+            {.description = "URDF whose collision shapes give the footprint; relative paths are "
+                            "tried against the working directory, then the repository"});
+  r.declare("footprint_links", p.footprint_links,
+            {.description = "links whose collision shapes make the footprint; empty: every link"});
+  r.declare("footprint", p.footprint,
+            {.description = "footprint polygon [x0, y0, x1, y1, ...] in robot_base_frame, "
+                            "overrides the URDF; empty: from the URDF",
+             .unit = "m",
+             .min = -50.0,
+             .max = 50.0});
+  r.declare("always_send_full_costmap", p.always_send_full_costmap,
+            {.description = "publish the whole costmap at every change instead of updates"});
+  r.declare("filter_queue_size", p.filter_queue_size,
+            {.description = "clouds held until their transforms arrive; when full the oldest is "
+                            "dropped",
+             .min = 1.0,
+             .max = 1000.0});
+  r.declare("filter_timeout_s", p.filter_timeout_s,
+            {.description = "how long a cloud waits for global_frame and robot_base_frame at its "
+                            "stamp before it is dropped (node clock)",
+             .unit = "s",
+             .min = 0.001,
+             .max = 10.0});
+  declareDiagnosticsPeriod(r, p.diagnostics_period_s);
+}
+
+CostmapNode::CostmapNode(Node& node, const Params& p)
+    : node_(node),
+      p_(p),
+      listener_(node, buffer_),
+      costmap_([&p] {
+        try {
+          return costmap::LayeredCostmap(p.costmap);
+        } catch (const std::invalid_argument& e) {
+          throw ConfigError(e.what());
+        }
+      }()),
+      diagnostics_(node, p.diagnostics_period_s, "costmap") {
+  try {
+    if (p.static_enabled) {
+      static_layer_ = std::make_shared<costmap::StaticLayer>(p.static_layer);
+      costmap_.addLayer(static_layer_);
+    }
+    if (p.obstacle_enabled) {
+      obstacle_layer_ = std::make_shared<costmap::ObstacleLayer>(p.obstacle_layer);
+      costmap_.addLayer(obstacle_layer_);
+    }
+    if (p.inflation_enabled) {
+      inflation_layer_ =
+          std::make_shared<costmap::InflationLayer>(p.inflation_layer, footprintOf(p));
+      costmap_.addLayer(inflation_layer_);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+  costmap_pub_ = node.createPublisher(costmapTopic(p.instance));
+  updates_pub_ = node.createPublisher(updatesTopic(p.instance));
+
+  if (static_layer_) {
+    map_sub_ = node.createSubscription<msg::OccupancyGrid>(
+        p.map_topic, topics::kMap.qos.reader,
+        [this](const msg::OccupancyGrid& m, const dds::SampleInfo&) { onMap(m); });
+    diagnostics_.add("static layer " + node.resolveTopic(p.map_topic),
+                     [this](DiagnosticStatusBuilder& s) { reportMap(s); });
+  }
+  if (obstacle_layer_) {
+    cloud_filter_ = std::make_unique<tf_ros::MessageFilter<Cloud>>(
+        node, listener_,
+        tf::MessageFilterParams{.target_frames = {p.global_frame, p.robot_base_frame},
+                                .queue_size = static_cast<std::size_t>(p.filter_queue_size),
+                                .timeout_s = p.filter_timeout_s},
+        [this](Cloud& cloud) { onCloud(cloud); });
+    cloud_filter_->setDropCallback(
+        [this](const Cloud& cloud, tf::DropReason reason, std::string_view why) {
+          filter_drop_.note(node_.nowNs(), std::string(tf::toString(reason)) + " (frame '" +
+                                               cloud.frame_id + "')" +
+                                               (why.empty() ? "" : ": " + std::string(why)));
+        });
+    cloud_sub_ = cloud_filter_->subscribe<msg::PointCloud2>(
+        p.points_topic, topics::kScanPoints.qos.reader,
+        [this](const msg::PointCloud2& m) { return fromCloud(m); });
+    diagnostics_.add("obstacle layer " + node.resolveTopic(p.points_topic),
+                     [this](DiagnosticStatusBuilder& s) { reportObservations(s); });
+  }
+  diagnostics_.add("output " + node.resolveTopic(costmapTopic(p.instance).name),
+                   [this](DiagnosticStatusBuilder& s) { reportCostmap(s); });
+  if (inflation_layer_) {
+    node.log().info("footprint: inscribed radius {} m, circumscribed {} m",
+                    inflation_layer_->radii().inscribed_m,
+                    inflation_layer_->radii().circumscribed_m);
+  }
+}
+
+std::optional<Cloud> CostmapNode::fromCloud(const msg::PointCloud2& m) {
+  const std::int64_t now = node_.nowNs();
+  // Without a clock (use_sim_time before /clock) the filter would time the cloud out at once.
+  if (now <= 0) {
+    ++before_clock_;
+    return std::nullopt;
+  }
+  ++clouds_received_;
+  ++window_clouds_;
+  last_cloud_ns_ = now;
+  Cloud cloud;
+  const CloudStatus status = fromMsg(m, cloud);
+  if (status != CloudStatus::kOk) {
+    cloud_malformed_.note(now, std::string(toString(status)) + " (width " +
+                                   std::to_string(m.width) + ", point_step " +
+                                   std::to_string(m.point_step) + ")");
+    return std::nullopt;
+  }
+  points_non_finite_ += cloud.non_finite;
+  return cloud;
+}
+
+void CostmapNode::onCloud(const Cloud& cloud) {
+  const tf::TimePoint t{cloud.stamp_ns};
+  const auto sensor = buffer_.lookup(p_.global_frame, cloud.frame_id, t);
+  const auto base = buffer_.lookup(p_.global_frame, p_.robot_base_frame, t);
+  if (!sensor.ok() || !base.ok()) {
+    lookup_failed_.note(node_.nowNs(),
+                        !sensor.ok() ? sensor.error().message : base.error().message);
+    return;
+  }
+  robot_xy_ = {base.value().transform.translation.x(), base.value().transform.translation.y()};
+  if (static_layer_ && !static_layer_->hasMap()) {
+    ++waiting_for_map_;  // the geometry comes with the map; marks before it would be lost
+    return;
+  }
+  ++clouds_used_;
+  const geometry::Transform3& T = sensor.value().transform;
+  observation_.clear();
+  observation_.origin_m = T.translation.head<2>();
+  observation_.points.reserve(cloud.points.size());
+  for (const auto& q : cloud.points)
+    observation_.points.push_back(T.apply(q.cast<double>()).cast<float>());
+  obstacle_layer_->addObservation(observation_);
+  runUpdate(cloud.stamp_ns, robot_xy_->first, robot_xy_->second);
+}
+
+void CostmapNode::onMap(const msg::OccupancyGrid& m) {
+  ++maps_received_;
+  const std::int64_t now = node_.nowNs();
+  fromMsg(m, map_in_);
+  if (map_in_.frame_id != p_.global_frame) {
+    map_rejected_.note(now, "frame '" + map_in_.frame_id + "', not '" + p_.global_frame + "'");
+    return;
+  }
+  const costmap::MapStatus status = static_layer_->setMap(map_in_.grid);
+  if (status != costmap::MapStatus::kAccepted) {
+    std::string why = std::string(costmap::toString(status));
+    for (const auto& e : map_in_.grid.validate())
+      why += ": " + e;
+    map_rejected_.note(now, why);
+    return;
+  }
+  ++maps_accepted_;
+  node_.log().info("map {} x {} cells at {} m", map_in_.grid.width, map_in_.grid.height,
+                   map_in_.grid.resolution_m);
+  const auto xy = robot_xy_.value_or(std::pair{0.0, 0.0});
+  runUpdate(now, xy.first, xy.second);
+}
+
+void CostmapNode::runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m) {
+  const costmap::UpdateResult r = costmap_.update(robot_x_m, robot_y_m);
+  if (r.geometry_changed || (p_.always_send_full_costmap && !r.changed.empty())) {
+    publishFull(stamp_ns);
+  } else if (!r.changed.empty()) {
+    publishUpdate(stamp_ns, r.changed);
+  } else {
+    ++unchanged_cycles_;
+  }
+}
+
+void CostmapNode::publishFull(std::int64_t stamp_ns) {
+  grid_ = costmap::toOccupancyGrid(costmap_.costmap());
+  toMsg(grid_, stamp_ns, p_.global_frame, grid_msg_);
+  costmap_pub_->publish(grid_msg_);
+  ++full_published_;
+  last_box_ = costmap_.costmap().fullBox();
+}
+
+void CostmapNode::publishUpdate(std::int64_t stamp_ns, const costmap::CellBox& box) {
+  costmap::toOccupancyGridUpdate(costmap_.costmap(), box, update_);
+  toMsg(update_, stamp_ns, p_.global_frame, update_msg_);
+  updates_pub_->publish(update_msg_);
+  ++updates_published_;
+  last_box_ = box;
+}
+
+bool CostmapNode::recent(const Problem& p) const {
+  return p.count > 0 && seconds(node_.nowNs() - p.last_ns) <= kRecentS;
+}
+
+void CostmapNode::reportMap(DiagnosticStatusBuilder& s) {
+  s.add("received", maps_received_);
+  s.add("accepted", maps_accepted_);
+  s.add("rejected", map_rejected_.count);
+  if (!map_rejected_.detail.empty()) s.add("last_rejection", map_rejected_.detail);
+  if (static_layer_->hasMap()) {
+    const auto& g = costmap_.costmap().geometry();
+    s.add("size", std::to_string(g.width) + "x" + std::to_string(g.height));
+    s.add("resolution_m", g.resolution_m);
+  }
+  if (!static_layer_->hasMap()) {
+    s.summary(map_rejected_.count > 0 ? DiagnosticLevel::Error : DiagnosticLevel::Stale,
+              map_rejected_.count > 0 ? "no usable map: " + map_rejected_.detail
+                                      : "waiting for " + node_.resolveTopic(p_.map_topic));
+  } else if (recent(map_rejected_)) {
+    s.summary(DiagnosticLevel::Warn, "map rejected: " + map_rejected_.detail);
+  } else {
+    s.summary(DiagnosticLevel::Ok, "ok");
+  }
+}
+
+void CostmapNode::reportObservations(DiagnosticStatusBuilder& s) {
+  const auto& c = obstacle_layer_->counters();
+  s.add("rate_hz", static_cast<double>(window_clouds_) / p_.diagnostics_period_s);
+  window_clouds_ = 0;
+  s.add("received", clouds_received_);
+  s.add("used", clouds_used_);
+  tf_ros::addDiagnostics(s, cloud_filter_->counters(), "tf_");
+  s.add("tf_held", static_cast<std::uint64_t>(cloud_filter_->size()));
+  s.add("dropped_before_clock", before_clock_);
+  s.add("dropped_malformed", cloud_malformed_.count);
+  s.add("dropped_lookup_failed", lookup_failed_.count);
+  s.add("dropped_waiting_for_map", waiting_for_map_);
+  s.add("points_non_finite", points_non_finite_);
+  s.add("points_marked", c.points_marked);
+  s.add("points_out_of_range", c.points_out_of_range);
+  s.add("points_out_of_band", c.points_out_of_band);
+  s.add("points_outside_map", c.points_outside_map);
+  if (!cloud_malformed_.detail.empty()) s.add("last_malformed", cloud_malformed_.detail);
+  if (!filter_drop_.detail.empty()) s.add("last_tf_drop", filter_drop_.detail);
+  if (!lookup_failed_.detail.empty()) s.add("last_lookup_error", lookup_failed_.detail);
+  const std::int64_t now = node_.nowNs();
+  if (clouds_received_ == 0) {
+    s.summary(DiagnosticLevel::Stale,
+              "missing: nothing received on " + node_.resolveTopic(p_.points_topic));
+    return;
+  }
+  s.summary(DiagnosticLevel::Ok, "ok");
+  if (seconds(now - last_cloud_ns_) > kRecentS) s.mergeSummary(DiagnosticLevel::Stale, "stale");
+  if (recent(cloud_malformed_))
+    s.mergeSummary(DiagnosticLevel::Warn, "malformed clouds: " + cloud_malformed_.detail);
+  if (recent(filter_drop_))
+    s.mergeSummary(DiagnosticLevel::Warn, "clouds dropped: " + filter_drop_.detail);
+  if (recent(lookup_failed_))
+    s.mergeSummary(DiagnosticLevel::Warn, "no transform: " + lookup_failed_.detail);
+  if (static_layer_ && !static_layer_->hasMap())
+    s.mergeSummary(DiagnosticLevel::Warn, "waiting for the map");
+}
+
+void CostmapNode::reportCostmap(DiagnosticStatusBuilder& s) {
+  const auto& g = costmap_.costmap().geometry();
+  s.add("frame", p_.global_frame);
+  s.add("cycles", costmap_.cycles());
+  s.add("full_published", full_published_);
+  s.add("updates_published", updates_published_);
+  s.add("unchanged_cycles", unchanged_cycles_);
+  s.add("last_box", describe(last_box_));
+  s.add("size", std::to_string(g.width) + "x" + std::to_string(g.height));
+  s.add("origin_x_m", g.origin_x_m);
+  s.add("origin_y_m", g.origin_y_m);
+  s.add("resolution_m", g.resolution_m);
+  if (inflation_layer_) {
+    s.add("inscribed_radius_m", inflation_layer_->radii().inscribed_m);
+    s.add("circumscribed_radius_m", inflation_layer_->radii().circumscribed_m);
+  }
+  if (full_published_ == 0)
+    s.summary(DiagnosticLevel::Stale, "no costmap yet");
+  else
+    s.summary(DiagnosticLevel::Ok, "ok");
+}
+
+}  // namespace amr::costmap_node

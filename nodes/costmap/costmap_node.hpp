@@ -1,0 +1,131 @@
+// amr_costmap: one executable, run as two instances from parameters (docs/perception.md, The
+// amr_costmap node).
+//  - global (instance global, frame map): static layer from /map, obstacle layer from
+//    /scan_points, inflation from the robot's footprint; publishes /global_costmap/costmap
+//    (latched; whenever the geometry changes) and /global_costmap/costmap_updates (the box of
+//    the cells that changed, map_msgs/OccupancyGridUpdate).
+//  - local (instance local, frame odom): a rolling window centred on the robot, aligned with the
+//    odom axes, updated with every cloud; publishes /local_costmap/costmap.
+// Each cloud waits in a tf MessageFilter until the costmap frame and the robot's base frame are
+// known at its stamp; its rays start at the origin of the cloud's frame (scan fusion's
+// base_footprint). Bad input (malformed clouds, NaN points, a map in another frame or invalid,
+// unknown frames) is refused, counted and named on /diagnostics; the node keeps running.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "amr/costmap/inflation_layer.hpp"
+#include "amr/costmap/layered_costmap.hpp"
+#include "amr/costmap/obstacle_layer.hpp"
+#include "amr/costmap/static_layer.hpp"
+#include "amr/msg/types.hpp"
+#include "amr/runtime/diagnostics.hpp"
+#include "amr/runtime/node.hpp"
+#include "amr/tf/transform_buffer.hpp"
+#include "amr/tf_ros/message_filter.hpp"
+#include "amr/tf_ros/transform_listener.hpp"
+#include "conversions.hpp"
+
+namespace amr::costmap_node {
+
+enum class Instance { kGlobal, kLocal };
+
+class CostmapNode {
+ public:
+  struct Params {
+    Instance instance = Instance::kGlobal;  // topics global_costmap/* or local_costmap/*
+    std::string global_frame = "map";       // the costmap's frame
+    std::string robot_base_frame = "base_footprint";
+    costmap::LayeredCostmapParams costmap;  // resolution, size, origin, rolling_window
+    bool static_enabled = true;
+    std::string map_topic = "map";
+    costmap::StaticLayerParams static_layer;
+    bool obstacle_enabled = true;
+    std::string points_topic = "scan_points";
+    costmap::ObstacleLayerParams obstacle_layer;
+    bool inflation_enabled = true;
+    costmap::InflationLayerParams inflation_layer;
+    std::string robot_description_file = "config/robot/scout_mini.urdf";
+    std::vector<std::string> footprint_links;  // empty: every link's collision shapes
+    std::vector<double> footprint;             // [x0, y0, x1, y1, ...] m; empty: from the URDF
+    bool always_send_full_costmap = false;
+    std::int32_t filter_queue_size = 10;
+    double filter_timeout_s = 0.3;
+    double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
+
+    std::vector<std::string> validate() const;
+  };
+
+  static void declareParams(params::Registry& r, Params& p);
+  CostmapNode(Node& node, const Params& p);
+
+ private:
+  // One kind of bad input: how often, when last (node clock) and what.
+  struct Problem {
+    std::uint64_t count = 0;
+    std::int64_t last_ns = 0;
+    std::string detail;
+    void note(std::int64_t now_ns, std::string what);
+  };
+
+  std::optional<Cloud> fromCloud(const msg::PointCloud2& m);
+  void onCloud(const Cloud& cloud);
+  void onMap(const msg::OccupancyGrid& m);
+  void runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m);
+  void publishFull(std::int64_t stamp_ns);
+  void publishUpdate(std::int64_t stamp_ns, const costmap::CellBox& box);
+  bool recent(const Problem& p) const;
+  void reportMap(DiagnosticStatusBuilder& s);
+  void reportObservations(DiagnosticStatusBuilder& s);
+  void reportCostmap(DiagnosticStatusBuilder& s);
+
+  Node& node_;
+  Params p_;
+  tf::TransformBuffer buffer_;
+  tf_ros::TransformListener listener_;
+  costmap::LayeredCostmap costmap_;
+  std::shared_ptr<costmap::StaticLayer> static_layer_;
+  std::shared_ptr<costmap::ObstacleLayer> obstacle_layer_;
+  std::shared_ptr<costmap::InflationLayer> inflation_layer_;
+  costmap::Observation observation_;  // reused
+  maps::OccupancyGrid grid_;          // the last full costmap published
+  costmap::OccupancyGridUpdate update_;
+  msg::OccupancyGrid grid_msg_{};
+  msg::OccupancyGridUpdate update_msg_{};
+  MapInput map_in_;
+
+  // Inputs.
+  std::uint64_t maps_received_ = 0;
+  std::uint64_t maps_accepted_ = 0;
+  Problem map_rejected_;  // invalid, rotated or in another frame
+  std::uint64_t clouds_received_ = 0;
+  std::uint64_t clouds_used_ = 0;
+  std::uint64_t window_clouds_ = 0;
+  std::int64_t last_cloud_ns_ = 0;
+  std::uint64_t before_clock_ = 0;
+  std::uint64_t waiting_for_map_ = 0;  // clouds before the first map (static layer on)
+  std::uint64_t points_non_finite_ = 0;
+  Problem cloud_malformed_;
+  Problem filter_drop_;  // dropped by the tf filter (unknown frame, timeout, ...)
+  Problem lookup_failed_;
+
+  // Outputs.
+  std::optional<std::pair<double, double>> robot_xy_;  // last robot position in global_frame
+  std::uint64_t full_published_ = 0;
+  std::uint64_t updates_published_ = 0;
+  std::uint64_t unchanged_cycles_ = 0;
+  costmap::CellBox last_box_;
+
+  std::unique_ptr<tf_ros::MessageFilter<Cloud>> cloud_filter_;
+  std::shared_ptr<dds::Subscription<msg::PointCloud2>> cloud_sub_;
+  std::shared_ptr<dds::Subscription<msg::OccupancyGrid>> map_sub_;
+  std::shared_ptr<dds::Publisher<msg::OccupancyGrid>> costmap_pub_;
+  std::shared_ptr<dds::Publisher<msg::OccupancyGridUpdate>> updates_pub_;
+  DiagnosticsUpdater diagnostics_;
+};
+
+}  // namespace amr::costmap_node
