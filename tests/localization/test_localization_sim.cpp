@@ -1,8 +1,10 @@
-// Localization acceptance through the closed-loop harness on cim_lab (issue 12): the simulated
-// wheel odometry and both lidars (merged into one base_footprint scan by amr::fusion::ScanMerger,
-// as amr_scan_fusion does) feed the localizer; errors are against the World's ground truth at
-// each scan's stamp. Tracking over a 2-minute drive down the corridor and back, recovery from a
-// 5 m kidnap, and what a uniform belief does in the symmetric corridor (and what it reports).
+// Localization acceptance through the closed-loop harness on both shipped maps (issue 12): the
+// simulated wheel odometry and both lidars (merged into one base_footprint scan by
+// amr::fusion::ScanMerger, as amr_scan_fusion does) feed the localizer, always with the default
+// LocalizerParams (only the seed varies); errors are against the World's ground truth at each
+// scan's stamp. Per map: tracking over a 2-minute drive, recovery from a 5 m kidnap; on office
+// convergence from a uniform belief, on cim_lab what a uniform belief does in the symmetric
+// corridor (and what it reports). Cameras are off: the localizer uses the lidars only.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -33,12 +35,21 @@ using amr::localization::Status;
 
 constexpr double kPi = 3.14159265358979323846;
 
-HarnessConfig emptyCimLab(std::uint64_t seed) {
+HarnessConfig scenario(const std::string& file_from_source_dir, std::uint64_t seed) {
   HarnessConfig c;
-  c.scenario_file = std::string(AMR_SOURCE_DIR) + "/tests/localization/cim_lab_empty.yaml";
+  c.scenario_file = std::string(AMR_SOURCE_DIR) + "/" + file_from_source_dir;
   c.seed = seed;
   c.world.camera.enabled = false;  // the localizer uses the lidars only
   return c;
+}
+HarnessConfig emptyCimLab(std::uint64_t seed) {
+  return scenario("tests/localization/cim_lab_empty.yaml", seed);
+}
+HarnessConfig officeTour(std::uint64_t seed) {
+  return scenario("config/scenarios/office_tour.yaml", seed);
+}
+HarnessConfig officePerson(std::uint64_t seed) {
+  return scenario("config/scenarios/office_person.yaml", seed);
 }
 
 amr::fusion::ScanMergerParams lidarsFromModel(const Harness& h) {
@@ -155,60 +166,76 @@ void drive(Harness& h, const std::shared_ptr<Route>& route) {
       [route](double, const Harness& hh) { return (*route)(hh.world().truth().pose); });
 }
 
+// The shipped defaults: one parameter set for every map and case; only the seed is the run's.
+LocalizerParams defaultsWithSeed(const Harness& h) {
+  LocalizerParams p;
+  p.seed = h.config().seed.value_or(1);
+  return p;
+}
+
 Eigen::Matrix3d initialCovariance() {
   return Eigen::Vector3d(0.2 * 0.2, 0.2 * 0.2, 0.1 * 0.1).asDiagonal();
 }
 
-TEST(LocalizationSim, TracksTheCimLabCorridorDownAndBack) {
-  Harness h(emptyCimLab(7));
-  auto stage = std::make_shared<LocalizationStage>(h, LocalizerParams{});
-  ASSERT_EQ(stage->localizer.setInitialPose({1.0, 0.0, 0.0}, initialCovariance()), Status::kOk);
+struct Rms {
+  double position_m = 0.0;
+  double yaw_deg = 0.0;
+  double max_m = 0.0;
+};
+Rms rmsOf(const std::vector<Sample>& samples) {
+  Rms r;
+  double se = 0.0;
+  double sy = 0.0;
+  for (const auto& s : samples) {
+    se += s.error_m * s.error_m;
+    sy += s.yaw_error_rad * s.yaw_error_rad;
+    r.max_m = std::max(r.max_m, s.error_m);
+  }
+  const double n = static_cast<double>(samples.size());
+  r.position_m = std::sqrt(se / n);
+  r.yaw_deg = std::sqrt(sy / n) * 180.0 / kPi;
+  return r;
+}
+
+// Tracking from a start pose known to 0.2 m / 0.1 rad over a 120 s drive; prints the figures.
+void expectTracking(const char* map_name, Harness& h, const Pose2& start,
+                    std::vector<Pose2> route_points, double min_path_m) {
+  auto stage = std::make_shared<LocalizationStage>(h, defaultsWithSeed(h));
+  ASSERT_EQ(stage->localizer.setInitialPose(start, initialCovariance()), Status::kOk);
   h.addStage(stage);
-  auto route = std::make_shared<Route>(std::vector<Pose2>{
-      {14.0, 0.2, 0.0}, {26.5, -0.2, 0.0}, {26.5, 0.0, kPi}, {14.0, 0.2, kPi}, {1.5, 0.0, kPi}});
+  auto route = std::make_shared<Route>(std::move(route_points));
   drive(h, route);
   h.runFor(120.0);
   ASSERT_GT(stage->samples.size(), 200U);
-  double se = 0.0;
-  double sy = 0.0;
-  double max_e = 0.0;
-  for (const auto& s : stage->samples) {
-    se += s.error_m * s.error_m;
-    sy += s.yaw_error_rad * s.yaw_error_rad;
-    max_e = std::max(max_e, s.error_m);
-  }
-  const double n = static_cast<double>(stage->samples.size());
-  const double rms = std::sqrt(se / n);
-  const double rms_yaw_deg = std::sqrt(sy / n) * 180.0 / kPi;
+  const Rms r = rmsOf(stage->samples);
   const Pose2 end = h.world().truth().pose;
   std::printf(
-      "cim_lab tracking, 120 s, %zu updates, true path %.1f m, ends at (%.2f, %.2f): "
+      "%s tracking, 120 s, %zu updates, true path %.1f m, ends at (%.2f, %.2f): "
       "RMS %.3f m, %.2f deg, max %.3f m, %zu particles at the end\n",
-      stage->samples.size(), h.metrics()["path_length_m"], end.x, end.y, rms, rms_yaw_deg, max_e,
-      stage->samples.back().particles);
-  EXPECT_GT(h.metrics()["path_length_m"], 45.0) << "the drive must go down and back";
+      map_name, stage->samples.size(), h.metrics()["path_length_m"], end.x, end.y, r.position_m,
+      r.yaw_deg, r.max_m, stage->samples.back().particles);
+  EXPECT_GT(h.metrics()["path_length_m"], min_path_m) << "the drive must cover the route";
   EXPECT_EQ(h.metrics()["collisions"], 0.0);
-  EXPECT_LE(rms, 0.08);
-  EXPECT_LE(rms_yaw_deg, 2.0);
+  EXPECT_LE(r.position_m, 0.08);
+  EXPECT_LE(r.yaw_deg, 2.0);
 }
 
-TEST(LocalizationSim, RecoversFromAKidnapWithin20s) {
-  Harness h(emptyCimLab(8));
-  auto stage = std::make_shared<LocalizationStage>(h, LocalizerParams{});
-  ASSERT_EQ(stage->localizer.setInitialPose({1.0, 0.0, 0.0}, initialCovariance()), Status::kOk);
+// Tracks along `before` for `before_s`, teleports the robot by `jump` (map frame), then drives
+// `after` for 30 s: recovered once the error is below 0.3 m, and it must stay below.
+void expectKidnapRecovery(const char* map_name, Harness& h, const Pose2& start,
+                          std::vector<Pose2> before, double before_s, const Eigen::Vector2d& jump,
+                          std::vector<Pose2> after) {
+  auto stage = std::make_shared<LocalizationStage>(h, defaultsWithSeed(h));
+  ASSERT_EQ(stage->localizer.setInitialPose(start, initialCovariance()), Status::kOk);
   h.addStage(stage);
-  auto route = std::make_shared<Route>(std::vector<Pose2>{{5.0, 0.0, 0.0}});
-  drive(h, route);
-  h.runFor(12.0);
+  drive(h, std::make_shared<Route>(std::move(before)));
+  h.runFor(before_s);
   ASSERT_FALSE(stage->samples.empty());
   ASSERT_LT(stage->samples.back().error_m, 0.1) << "tracking before the kidnap";
-  // 5 m north into the N1 lab, between its two tables; then a tour of the room.
-  const Pose2 before = h.world().truth().pose;
-  h.world().setRobotPose({before.x, before.y + 5.0, before.yaw});
+  const Pose2 from = h.world().truth().pose;
+  h.world().setRobotPose({from.x + jump.x(), from.y + jump.y(), from.yaw});
   const double t_kidnap = h.timeS();
-  auto room = std::make_shared<Route>(std::vector<Pose2>{
-      {5.0, 5.8, 1.0}, {8.8, 5.9, 0.0}, {8.8, 5.9, kPi}, {1.2, 5.9, kPi}, {1.2, 2.2, -1.5}});
-  drive(h, room);
+  drive(h, std::make_shared<Route>(std::move(after)));
   h.runFor(30.0);
   double recovered_after_s = -1.0;
   double worst_after_recovery = 0.0;
@@ -219,8 +246,9 @@ TEST(LocalizationSim, RecoversFromAKidnapWithin20s) {
       worst_after_recovery = std::max(worst_after_recovery, s.error_m);
   }
   std::printf(
-      "kidnap (5 m, corridor -> N1 lab): error < 0.3 m after %.1f s; worst error from 2 s "
-      "after that to the end (30 s): %.3f m; final %.3f m, %zu particles\n",
+      "%s kidnap (%.1f m, (%.1f, %.1f) -> (%.1f, %.1f)): error < 0.3 m after %.1f s; worst "
+      "error from 2 s after that to the end (30 s): %.3f m; final %.3f m, %zu particles\n",
+      map_name, jump.norm(), from.x, from.y, from.x + jump.x(), from.y + jump.y(),
       recovered_after_s, worst_after_recovery, stage->samples.back().error_m,
       stage->samples.back().particles);
   EXPECT_EQ(h.metrics()["collisions"], 0.0);
@@ -229,41 +257,141 @@ TEST(LocalizationSim, RecoversFromAKidnapWithin20s) {
   EXPECT_LT(worst_after_recovery, 0.3) << "the recovery held";
 }
 
-// A uniform belief over the whole free space of cim_lab (rooms and corridor) while driving the
-// corridor: the corridor looks alike along its axis and mirrored, so the filter may need long or
-// settle late; what it must never do is report a small covariance while it is wrong.
-TEST(LocalizationSim, UniformBeliefInTheSymmetricCorridorNeverClaimsFalseConfidence) {
-  Harness h(emptyCimLab(9));
-  // With the default (no information cap) the filter picks one mirrored hypothesis within
-  // seconds and reports centimetres of spread while 20 m wrong; the cap keeps both.
-  LocalizerParams params;
-  params.ess_floor_ratio = 0.5;
-  auto stage = std::make_shared<LocalizationStage>(h, params);
-  ASSERT_EQ(stage->localizer.setUniform(), Status::kOk);
-  h.addStage(stage);
-  auto route = std::make_shared<Route>(std::vector<Pose2>{{26.5, 0.0, 0.0}});
-  drive(h, route);
-  h.runFor(70.0);
-  ASSERT_GT(stage->samples.size(), 100U);
+// The office tour (config/scenarios/office_tour.yaml): N1, N2, S4, then the S3 kitchen, through
+// the doors square on, in the corridor's south half past the trolley (y 9.25 .. 9.75).
+std::vector<Pose2> officeTourRoute() {
+  const double up = kPi / 2.0;
+  return {{4.0, 8.7, 0.0},  {4.0, 8.7, up},    {4.0, 14.0, up},   // N1 and back
+          {4.0, 8.7, up},   {4.0, 8.7, 0.0},   {10.5, 8.7, 0.0},  //
+          {10.5, 8.7, up},  {10.5, 11.0, up},  {11.8, 11.0, up},  // N2, between the desks
+          {11.8, 14.1, up}, {12.0, 14.1, 0.0}, {11.8, 14.1, up},  //
+          {11.8, 11.0, up}, {10.5, 11.0, up},  {10.5, 8.7, up},   //
+          {10.5, 8.7, 0.0}, {19.5, 8.7, 0.0},  {19.5, 8.7, -up},  // past the trolley to S4
+          {19.5, 7.0, -up}, {17.2, 7.0, kPi},  {15.6, 7.0, kPi},  //
+          {15.6, 5.5, kPi}, {14.0, 5.5, -up},  {14.0, 2.0, -up},  // the south corridor
+          {14.0, 2.0, kPi}, {12.0, 2.0, kPi},  {9.0, 2.5, kPi}};  // the S3 kitchen
+}
+
+TEST(LocalizationSim, TracksTheCimLabCorridorDownAndBack) {
+  Harness h(emptyCimLab(7));
+  expectTracking(
+      "cim_lab", h, {1.0, 0.0, 0.0},
+      {{14.0, 0.2, 0.0}, {26.5, -0.2, 0.0}, {26.5, 0.0, kPi}, {14.0, 0.2, kPi}, {1.5, 0.0, kPi}},
+      45.0);
+}
+
+TEST(LocalizationSim, TracksAnOfficeTourThroughFourRooms) {
+  Harness h(officeTour(5));
+  expectTracking("office", h, {1.0, 9.0, 0.0}, officeTourRoute(), 45.0);
+}
+
+TEST(LocalizationSim, CimLabRecoversFromAKidnapWithin20s) {
+  // 5 m north from the corridor into the N1 lab, between its two tables; then a tour of the room.
+  Harness h(emptyCimLab(8));
+  expectKidnapRecovery(
+      "cim_lab", h, {1.0, 0.0, 0.0}, {{5.0, 0.0, 0.0}}, 12.0, {0.0, 5.0},
+      {{5.0, 5.8, 1.0}, {8.8, 5.9, 0.0}, {8.8, 5.9, kPi}, {1.2, 5.9, kPi}, {1.2, 2.2, -1.5}});
+}
+
+TEST(LocalizationSim, OfficeRecoversFromAKidnapWithin20s) {
+  // office_person: a person walks the main corridor. The robot drives east in the corridor's
+  // south half and is carried 5 m south, from the T junction into the south corridor; then it
+  // drives down it into the S3 kitchen.
+  Harness h(officePerson(6));
+  expectKidnapRecovery("office", h, {1.0, 9.0, 0.0}, {{14.0, 8.6, 0.0}}, 30.0, {0.0, -5.0},
+                       {{14.0, 3.6, -kPi / 2.0},
+                        {14.0, 2.0, -kPi / 2.0},
+                        {14.0, 2.0, kPi},
+                        {11.0, 2.0, kPi},
+                        {8.0, 2.5, kPi}});
+}
+
+// What a run from a uniform belief did: when the error fell below 0.3 m for good, when the
+// reported spread (std, see Sample) first fell below 0.3 m with the error staying below 0.3 m
+// from then on, and how many updates were overconfident: wrong by more than 0.3 m with a
+// reported std below a third of the error (honest: a wrong estimate says it may be wrong).
+struct GlobalRun {
   double converged_s = -1.0;
+  double confident_s = -1.0;
   std::size_t overconfident = 0;
-  for (const auto& s : stage->samples) {
-    if (converged_s < 0.0 && s.error_m < 0.3) converged_s = s.t_s;
-    if (converged_s >= 0.0 && s.error_m >= 0.3) converged_s = -1.0;  // must stay converged
-    // Honest: a wrong estimate comes with a spread of at least a third of its error.
-    if (s.error_m > 0.3 && 3.0 * s.std_m < s.error_m) ++overconfident;
+  std::size_t right = 0;
+  std::size_t unsure = 0;  // reported std >= 1 m
+};
+GlobalRun summarize(const std::vector<Sample>& samples, double t0_s) {
+  GlobalRun g;
+  for (const auto& s : samples) {
+    if (g.converged_s < 0.0 && s.error_m < 0.3) g.converged_s = s.t_s - t0_s;
+    if (g.converged_s >= 0.0 && s.error_m >= 0.3) g.converged_s = -1.0;  // must stay converged
+    if (g.confident_s < 0.0 && s.error_m < 0.3 && s.std_m < 0.3) g.confident_s = s.t_s - t0_s;
+    if (s.error_m >= 0.3) g.confident_s = -1.0;
+    if (s.error_m > 0.3 && 3.0 * s.std_m < s.error_m) ++g.overconfident;
+    if (s.error_m <= 0.3) ++g.right;
+    if (s.std_m >= 1.0) ++g.unsure;
   }
-  std::printf("uniform belief on cim_lab:\n  t_s   error_m  reported_std_m  particles\n");
-  for (std::size_t k = 0; k < stage->samples.size(); k += stage->samples.size() / 12) {
-    const auto& s = stage->samples[k];
+  return g;
+}
+void printRun(const char* what, const std::vector<Sample>& samples, const GlobalRun& g) {
+  std::printf("%s:\n  t_s   error_m  reported_std_m  particles\n", what);
+  const std::size_t stride = std::max<std::size_t>(1, samples.size() / 10);
+  for (std::size_t k = 0; k < samples.size(); k += stride) {
+    const auto& s = samples[k];
     std::printf("  %5.1f %8.3f %10.3f %10zu\n", s.t_s, s.error_m, s.std_m, s.particles);
   }
-  const auto& last = stage->samples.back();
+  const auto& last = samples.back();
   std::printf(
-      "  end: error %.3f m, std %.3f m; converged for good after %.1f s; %zu of %zu "
-      "updates overconfident\n",
-      last.error_m, last.std_m, converged_s, overconfident, stage->samples.size());
-  EXPECT_EQ(overconfident, 0U);
+      "  converged for good (error < 0.3 m) after %.1f s, and says so (std < 0.3 m) after "
+      "%.1f s; end: error %.3f m, std %.3f m; of %zu updates %zu within 0.3 m, %zu with a "
+      "reported std >= 1 m, %zu overconfident (wrong by more than 3x the reported std)\n",
+      g.converged_s, g.confident_s, last.error_m, last.std_m, samples.size(), g.right, g.unsure,
+      g.overconfident);
+}
+
+// From a uniform belief over all of office's free space, driving the tour from its start: the
+// error must fall below 0.3 m within 15 s and stay there, and the reported spread with it.
+TEST(LocalizationSim, OfficeConvergesFromAUniformBeliefWithin15s) {
+  Harness h(officeTour(5));
+  auto stage = std::make_shared<LocalizationStage>(h, defaultsWithSeed(h));
+  ASSERT_EQ(stage->localizer.setUniform(), Status::kOk);
+  h.addStage(stage);
+  drive(h, std::make_shared<Route>(officeTourRoute()));
+  h.runFor(40.0);
+  ASSERT_GT(stage->samples.size(), 50U);
+  const GlobalRun g = summarize(stage->samples, 0.0);
+  printRun("office uniform belief, 40 s of the tour", stage->samples, g);
+  EXPECT_EQ(h.metrics()["collisions"], 0.0);
+  ASSERT_GE(g.converged_s, 0.0) << "never converged";
+  EXPECT_LE(g.converged_s, 15.0);
+  ASSERT_GE(g.confident_s, 0.0) << "never reported a small covariance";
+  EXPECT_LE(g.confident_s, 15.0);
+  EXPECT_EQ(g.overconfident, 0U);
+}
+
+// A uniform belief over the whole free space of cim_lab (rooms and corridor) while driving the
+// corridor: it looks alike along its axis and mirrored (x -> 28 - x, yaw + pi) but for the door
+// positions, so the filter may be right or unsure; what it must never do is report a small
+// covariance while it is wrong. From the west end (the end wall and the N1 / S1 doors in view)
+// and from the middle of the corridor, where less of the scan tells the two halves apart.
+void expectHonestUniform(const char* what, std::uint64_t seed, const Pose2& start,
+                         const Pose2& goal) {
+  Harness h(emptyCimLab(seed));
+  h.world().setRobotPose(start);
+  auto stage = std::make_shared<LocalizationStage>(h, defaultsWithSeed(h));
+  ASSERT_EQ(stage->localizer.setUniform(), Status::kOk);
+  h.addStage(stage);
+  drive(h, std::make_shared<Route>(std::vector<Pose2>{goal}));
+  h.runFor(40.0);
+  ASSERT_GT(stage->samples.size(), 100U);
+  const GlobalRun g = summarize(stage->samples, 0.0);
+  printRun(what, stage->samples, g);
+  EXPECT_EQ(h.metrics()["collisions"], 0.0);
+  EXPECT_EQ(g.overconfident, 0U) << "confident and wrong";
+}
+
+TEST(LocalizationSim, UniformBeliefInTheSymmetricCorridorNeverClaimsFalseConfidence) {
+  expectHonestUniform("cim_lab uniform belief, from the west end (1, 0) driving east", 9,
+                      {1.0, 0.0, 0.0}, {26.5, 0.0, 0.0});
+  expectHonestUniform("cim_lab uniform belief, from mid-corridor (12, 0) driving east", 10,
+                      {12.0, 0.0, 0.0}, {26.5, 0.0, 0.0});
 }
 
 }  // namespace

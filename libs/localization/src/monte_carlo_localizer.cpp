@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -119,6 +118,61 @@ struct BinKey {
   }
 };
 
+// Clusters of particles: connected (26-neighbour, yaw wrapping) occupied bins of cxy x cxy x
+// cyaw. Writes each particle's cluster index into label and returns the number of clusters.
+std::size_t clusterLabels(const std::vector<Particle>& particles, double cxy, double cyaw,
+                          std::vector<int>& label) {
+  struct Bin {
+    std::int64_t ix, iy, it;
+    int cluster = -1;
+  };
+  const auto yaw_bins = static_cast<std::int64_t>(std::ceil(2.0 * kPi / cyaw));
+  auto key = [](std::int64_t ix, std::int64_t iy, std::int64_t it) {
+    return ((ix & 0x1FFFFF) << 42) | ((iy & 0x1FFFFF) << 21) | (it & 0x1FFFFF);
+  };
+  std::unordered_map<std::int64_t, Bin> bins;
+  bins.reserve(particles.size());
+  std::vector<std::int64_t> particle_bin(particles.size());
+  for (std::size_t k = 0; k < particles.size(); ++k) {
+    const auto& p = particles[k].pose;
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x / cxy));
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y / cxy));
+    const auto it =
+        std::min(static_cast<std::int64_t>(std::floor((p.yaw + kPi) / cyaw)), yaw_bins - 1);
+    const auto kk = key(ix, iy, it);
+    auto& b = bins[kk];
+    b.ix = ix;
+    b.iy = iy;
+    b.it = it;
+    particle_bin[k] = kk;
+  }
+  int clusters = 0;
+  std::vector<std::int64_t> todo;
+  for (auto& [k0, b0] : bins) {
+    if (b0.cluster >= 0) continue;
+    b0.cluster = clusters;
+    todo.assign(1, k0);
+    while (!todo.empty()) {
+      const Bin b = bins[todo.back()];
+      todo.pop_back();
+      for (std::int64_t dx = -1; dx <= 1; ++dx)
+        for (std::int64_t dy = -1; dy <= 1; ++dy)
+          for (std::int64_t dt = -1; dt <= 1; ++dt) {
+            const std::int64_t t = ((b.it + dt) % yaw_bins + yaw_bins) % yaw_bins;  // yaw wraps
+            const auto it = bins.find(key(b.ix + dx, b.iy + dy, t));
+            if (it == bins.end() || it->second.cluster >= 0) continue;
+            it->second.cluster = clusters;
+            todo.push_back(it->first);
+          }
+    }
+    ++clusters;
+  }
+  label.resize(particles.size());
+  for (std::size_t k = 0; k < particles.size(); ++k)
+    label[k] = bins.at(particle_bin[k]).cluster;
+  return static_cast<std::size_t>(clusters);
+}
+
 }  // namespace
 
 const char* toString(Status status) {
@@ -178,6 +232,10 @@ std::vector<std::string> LocalizerParams::validate() const {
     e.push_back("z_rand must be > 0 (a beam on an unmapped obstacle would zero a particle)");
   if (max_beams < 3) e.push_back("max_beams must be >= 3");
   if (!(beam_weight > 0.0 && beam_weight <= 1.0)) e.push_back("beam_weight must be in (0, 1]");
+  if (!nonNegative(hypothesis_evidence_cap_nats))
+    e.push_back("hypothesis_evidence_cap_nats must be finite and >= 0");
+  if (global_yaw_samples < 0) e.push_back("global_yaw_samples must be >= 0");
+  if (!nonNegative(global_spread_m)) e.push_back("global_spread_m must be finite and >= 0");
   if (!(ess_floor_ratio >= 0.0 && ess_floor_ratio < 1.0))
     e.push_back("ess_floor_ratio must be in [0, 1)");
   if (min_particles < 1 || max_particles < min_particles)
@@ -293,7 +351,8 @@ Status MonteCarloLocalizer::setInitialPose(const geometry::Pose2& pose,
     p.weight = 1.0 / static_cast<double>(n);
   }
   force_update_ = true;
-  w_slow_ = w_fast_ = 0.0;
+  resetQuality();
+  global_ = false;
   return Status::kOk;
 }
 
@@ -307,7 +366,9 @@ Status MonteCarloLocalizer::setUniform() {
     p.weight = 1.0 / static_cast<double>(n);
   }
   force_update_ = true;
-  w_slow_ = w_fast_ = 0.0;
+  resetQuality();
+  global_ = true;
+  global_first_ = true;
   return Status::kOk;
 }
 
@@ -426,12 +487,21 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
     myy += p.weight * p.pose.y * p.pose.y;
   }
   const double spread_m = std::sqrt(std::max(0.0, mxx - mx * mx + myy - my * my));
-  std::vector<double> prior_log(particles_.size());
-  std::vector<double> beam_log(particles_.size());
-  double w_avg = 0.0;
-  for (std::size_t k = 0; k < particles_.size(); ++k) {
-    const auto& p = particles_[k].pose;
-    // Particle pose in cell coordinates.
+  // Global localization: while the particles are sparse, each stands for a region about as
+  // wide as their spacing, so it is weighed with the likelihood smoothed over that region
+  // (sigma grown by the spacing, spread / cbrt(N)): a particle 0.4 m from the true pose must
+  // not count as a refuted hypothesis. The quality (augmented MCL) keeps the nominal sigma.
+  if (spread_m <= params_.global_spread_m) global_ = false;  // concentrated once: over
+  const double spacing_m = global_ ? params_.global_smoothing * spread_m /
+                                         std::cbrt(static_cast<double>(particles_.size()))
+                                   : 0.0;
+  const double sigma_eff = std::hypot(params_.sigma_hit_m, spacing_m);
+  const bool smoothed = sigma_eff > params_.sigma_hit_m * 1.01;
+  const double norm_eff = -0.5 / (sigma_eff * sigma_eff);
+  const double log_far_eff =
+      std::log(params_.z_hit * std::exp(norm_eff * far * far) + rand_density);
+  // Sum over the beams of log p for a pose (cell coordinates inside).
+  auto scanLog = [&](const geometry::Pose2& p, double norm_x, double log_far_x) {
     const double c = std::cos(p.yaw - map_.origin.yaw);
     const double s = std::sin(p.yaw - map_.origin.yaw);
     const double px = p.x - map_.origin.x;
@@ -445,15 +515,60 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
       const auto ix = static_cast<std::int64_t>(std::floor(bx));
       const auto iy = static_cast<std::int64_t>(std::floor(by));
       if (ix < 0 || iy < 0 || ix >= w || iy >= h) {
-        sum_log += log_far;
+        sum_log += log_far_x;
         continue;
       }
       const double d = distance_m_[static_cast<std::size_t>(iy * w + ix)];
-      sum_log += std::log(params_.z_hit * std::exp(norm * d * d) + rand_density);
+      sum_log += std::log(params_.z_hit * std::exp(norm_x * d * d) + rand_density);
     }
+    return sum_log;
+  };
+  std::vector<double> prior_log(particles_.size());
+  for (std::size_t k = 0; k < particles_.size(); ++k)
     prior_log[k] = std::log(std::max(particles_[k].weight, 1e-300));
-    beam_log[k] = sum_log;
-    w_avg += particles_[k].weight * std::exp(sum_log / nb);  // geometric-mean beam likelihood
+  // The first scan after setUniform() draws each particle's yaw from the scan: of
+  // global_yaw_samples headings (evenly spaced from its random one) one is drawn in proportion
+  // to its (smoothed) likelihood, and the particle's weight is corrected so that after this
+  // update it is the mean likelihood over the headings (exact importance sampling). A uniform
+  // cloud then has its headings where the scan fits rather than a few degrees off.
+  if (global_first_ && params_.global_yaw_samples > 1) {
+    const auto ky = static_cast<std::size_t>(params_.global_yaw_samples);
+    std::vector<double> lj(ky);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (std::size_t k = 0; k < particles_.size(); ++k) {
+      geometry::Pose2 q = particles_[k].pose;
+      const double yaw0 = q.yaw;
+      double max_l = -kInf;
+      for (std::size_t j = 0; j < ky; ++j) {
+        q.yaw = yaw0 + 2.0 * kPi * static_cast<double>(j) / static_cast<double>(ky);
+        lj[j] = params_.beam_weight * scanLog(q, norm_eff, log_far_eff);
+        max_l = std::max(max_l, lj[j]);
+      }
+      double sum = 0.0;
+      for (auto& l : lj)
+        sum += std::exp(l - max_l);
+      double u = unit(rng_) * sum;
+      std::size_t pick = ky - 1;
+      for (std::size_t j = 0; j < ky; ++j) {
+        u -= std::exp(lj[j] - max_l);
+        if (u <= 0.0) {
+          pick = j;
+          break;
+        }
+      }
+      particles_[k].pose.yaw = geometry::normalizeAngle(
+          yaw0 + 2.0 * kPi * static_cast<double>(pick) / static_cast<double>(ky));
+      prior_log[k] += std::log(sum / static_cast<double>(ky)) + max_l - lj[pick];
+    }
+  }
+  global_first_ = false;
+  std::vector<double> beam_log(particles_.size());
+  std::vector<double> quality(particles_.size());  // geometric-mean beam likelihood
+  for (std::size_t k = 0; k < particles_.size(); ++k) {
+    const auto& p = particles_[k].pose;
+    const double sum_log = scanLog(p, norm, log_far);
+    beam_log[k] = smoothed ? scanLog(p, norm_eff, log_far_eff) : sum_log;
+    quality[k] = std::exp(sum_log / nb);
   }
   // Normalised weights and their effective sample size for a beam exponent.
   std::vector<double> weights(particles_.size());
@@ -477,6 +592,31 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
   };
   double exponent = params_.beam_weight;
   double ess = weigh(exponent);
+  // Augmented MCL. The measurement quality is the mean of the particles' qualities under their
+  // new weights: how well the belief's likely part explains the scan. (AMCL weighs them with
+  // the prior weights; then the injected particles' own poor fit lowers w_fast, which injects
+  // more: with w_slow learnt from good tracking, that feedback floods a right cloud.)
+  double w_avg = 0.0;
+  for (std::size_t k = 0; k < weights.size(); ++k)
+    w_avg += weights[k] * quality[k];
+  // Both averages are exponential averages started at 0 and divided by their
+  // total weight (1 - (1 - alpha)^n, Adam's bias correction): early on they are plain means of
+  // the qualities so far. AMCL leaves them biased towards 0, so it cannot inject for the first
+  // hundreds of updates; started at the first quality instead, w_slow would stay at the spread
+  // start cloud's low quality for 1 / alpha_slow updates and miss a kidnap (or a cloud that
+  // settled in the wrong place) that still scores above it.
+  auto average = [w_avg](double alpha, double& sum, double& decay) {
+    if (alpha <= 0.0) return w_avg;
+    sum += alpha * (w_avg - sum);
+    decay *= 1.0 - alpha;
+    return decay < 1.0 ? sum / (1.0 - decay) : w_avg;
+  };
+  w_slow_ = average(params_.alpha_slow, slow_sum_, slow_decay_);
+  w_fast_ = average(params_.alpha_fast, fast_sum_, fast_decay_);
+  double inject = 0.0;
+  if (params_.alpha_slow > 0.0 && w_slow_ > 0.0) inject = std::max(0.0, 1.0 - w_fast_ / w_slow_);
+  if (inject < params_.min_injection_ratio) inject = 0.0;
+
   const double ess_floor = params_.ess_floor_ratio * static_cast<double>(particles_.size());
   if (ess < ess_floor && spread_m > params_.ess_floor_min_spread_m) {
     double lo = 0.0;
@@ -488,23 +628,71 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
     exponent = lo;
     ess = weigh(exponent);
   }
+  // Global localization: no hypothesis (cluster) falls more than hypothesis_evidence_cap_nats
+  // behind the best one per scan; within a cluster the weights are the full posterior's.
+  bool evidence_capped = false;
+  if (params_.hypothesis_evidence_cap_nats > 0.0) {
+    std::vector<int> label;
+    const std::size_t nc =
+        clusterLabels(particles_, params_.cluster_xy_m, params_.cluster_yaw_rad, label);
+    // Per cluster: log prior mass and log posterior mass (log-sum-exp about a shared maximum).
+    std::vector<double> log_post(particles_.size());
+    double max_post = -kInf;
+    double max_prior = -kInf;
+    for (std::size_t k = 0; k < particles_.size(); ++k) {
+      log_post[k] = prior_log[k] + exponent * beam_log[k];
+      max_post = std::max(max_post, log_post[k]);
+      max_prior = std::max(max_prior, prior_log[k]);
+    }
+    std::vector<double> prior_mass(nc, 0.0);
+    std::vector<double> post_mass(nc, 0.0);
+    for (std::size_t k = 0; k < particles_.size(); ++k) {
+      const auto c = static_cast<std::size_t>(label[k]);
+      prior_mass[c] += std::exp(prior_log[k] - max_prior);
+      post_mass[c] += std::exp(log_post[k] - max_post);
+    }
+    std::vector<double> evidence(nc);  // log(posterior mass / prior mass), up to a constant
+    double best = -kInf;
+    for (std::size_t c = 0; c < nc; ++c) {
+      evidence[c] = std::log(std::max(post_mass[c], 1e-300)) + max_post -
+                    std::log(std::max(prior_mass[c], 1e-300)) - max_prior;
+      best = std::max(best, evidence[c]);
+    }
+    const double lowest = best - params_.hypothesis_evidence_cap_nats;
+    const auto heaviest = static_cast<std::size_t>(
+        std::max_element(prior_mass.begin(), prior_mass.end()) - prior_mass.begin());
+    double max_log = -kInf;
+    for (std::size_t k = 0; k < particles_.size(); ++k) {
+      const auto c = static_cast<std::size_t>(label[k]);
+      if (evidence[c] < lowest && (global_ || c == heaviest)) {
+        log_post[k] += lowest - evidence[c];
+        evidence_capped = true;
+      }
+      max_log = std::max(max_log, log_post[k]);
+    }
+    if (evidence_capped) {
+      double sum = 0.0;
+      for (std::size_t k = 0; k < particles_.size(); ++k) {
+        weights[k] = std::exp(log_post[k] - max_log);
+        sum += weights[k];
+      }
+      double sum_sq = 0.0;
+      for (auto& x : weights) {
+        x /= sum;
+        sum_sq += x * x;
+      }
+      ess = 1.0 / sum_sq;
+    }
+  }
   for (std::size_t k = 0; k < particles_.size(); ++k)
     particles_[k].weight = weights[k];
 
-  // Augmented MCL, both averages started at the first quality (AMCL starts them at 0, so it
-  // cannot inject for the first hundreds of updates).
-  if (w_slow_ <= 0.0) {
-    w_slow_ = w_fast_ = w_avg;
-  } else {
-    w_slow_ += params_.alpha_slow * (w_avg - w_slow_);
-    w_fast_ += params_.alpha_fast * (w_avg - w_fast_);
-  }
-  double inject = 0.0;
-  if (params_.alpha_slow > 0.0 && w_slow_ > 0.0) inject = std::max(0.0, 1.0 - w_fast_ / w_slow_);
-  if (inject < params_.min_injection_ratio) inject = 0.0;
-
+  // A capped scan resamples too: the capped weights hold the ESS at the floor, so without a
+  // resampling the next scan could add nothing (its exponent would bisect to 0).
+  const bool capped = exponent < params_.beam_weight;
   const bool resampled =
-      ess < params_.resample_ess_ratio * static_cast<double>(particles_.size()) || inject > 0.0;
+      ess < params_.resample_ess_ratio * static_cast<double>(particles_.size()) || inject > 0.0 ||
+      capped;
   if (resampled) resample(inject);
   force_update_ = false;
   if (last_odom_) odom_at_last_update_ = *last_odom_;
@@ -512,11 +700,17 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
     report->beams_used = beams.size();
     report->ess_before = ess;
     report->exponent = exponent;
+    report->evidence_capped = evidence_capped;
     report->resampled = resampled;
     report->injection_ratio = inject;
     report->particles = particles_.size();
   }
   return Status::kOk;
+}
+
+void MonteCarloLocalizer::resetQuality() {
+  w_slow_ = w_fast_ = slow_sum_ = fast_sum_ = 0.0;
+  slow_decay_ = fast_decay_ = 1.0;
 }
 
 void MonteCarloLocalizer::resample(double injection_ratio) {
@@ -565,57 +759,12 @@ void MonteCarloLocalizer::resample(double injection_ratio) {
 PoseEstimate MonteCarloLocalizer::estimate() const {
   PoseEstimate out;
   if (particles_.empty()) return out;
-  // Clusters: connected (26-neighbour) occupied bins.
-  struct Bin {
-    std::int64_t ix, iy, it;
-    double w = 0.0;
-    int cluster = -1;
-  };
-  const double cxy = params_.cluster_xy_m;
-  const double cyaw = params_.cluster_yaw_rad;
-  const auto yaw_bins = static_cast<std::int64_t>(std::ceil(2.0 * kPi / cyaw));
-  auto key = [](std::int64_t ix, std::int64_t iy, std::int64_t it) {
-    return ((ix & 0x1FFFFF) << 42) | ((iy & 0x1FFFFF) << 21) | (it & 0x1FFFFF);
-  };
-  std::unordered_map<std::int64_t, Bin> bins;
-  std::vector<std::int64_t> particle_bin(particles_.size());
-  for (std::size_t k = 0; k < particles_.size(); ++k) {
-    const auto& p = particles_[k].pose;
-    const auto ix = static_cast<std::int64_t>(std::floor(p.x / cxy));
-    const auto iy = static_cast<std::int64_t>(std::floor(p.y / cxy));
-    const auto it =
-        std::min(static_cast<std::int64_t>(std::floor((p.yaw + kPi) / cyaw)), yaw_bins - 1);
-    const auto kk = key(ix, iy, it);
-    auto& b = bins[kk];
-    b.ix = ix;
-    b.iy = iy;
-    b.it = it;
-    b.w += particles_[k].weight;
-    particle_bin[k] = kk;
-  }
-  int clusters = 0;
-  std::vector<double> cluster_w;
-  for (auto& [k0, b0] : bins) {
-    if (b0.cluster >= 0) continue;
-    b0.cluster = clusters;
-    cluster_w.push_back(0.0);
-    std::deque<std::int64_t> todo{k0};
-    while (!todo.empty()) {
-      Bin& b = bins[todo.front()];
-      todo.pop_front();
-      cluster_w.back() += b.w;
-      for (std::int64_t dx = -1; dx <= 1; ++dx)
-        for (std::int64_t dy = -1; dy <= 1; ++dy)
-          for (std::int64_t dt = -1; dt <= 1; ++dt) {
-            const std::int64_t t = ((b.it + dt) % yaw_bins + yaw_bins) % yaw_bins;  // yaw wraps
-            const auto it = bins.find(key(b.ix + dx, b.iy + dy, t));
-            if (it == bins.end() || it->second.cluster >= 0) continue;
-            it->second.cluster = clusters;
-            todo.push_back(it->first);
-          }
-    }
-    ++clusters;
-  }
+  std::vector<int> label;
+  const std::size_t clusters =
+      clusterLabels(particles_, params_.cluster_xy_m, params_.cluster_yaw_rad, label);
+  std::vector<double> cluster_w(clusters, 0.0);
+  for (std::size_t k = 0; k < particles_.size(); ++k)
+    cluster_w[static_cast<std::size_t>(label[k])] += particles_[k].weight;
   const int best =
       static_cast<int>(std::max_element(cluster_w.begin(), cluster_w.end()) - cluster_w.begin());
   double sx = 0.0;
@@ -624,7 +773,7 @@ PoseEstimate MonteCarloLocalizer::estimate() const {
   double ss = 0.0;
   double sw = 0.0;
   for (std::size_t k = 0; k < particles_.size(); ++k) {
-    if (bins.at(particle_bin[k]).cluster != best) continue;
+    if (label[k] != best) continue;
     const auto& p = particles_[k];
     sx += p.weight * p.pose.x;
     sy += p.weight * p.pose.y;
@@ -639,7 +788,7 @@ PoseEstimate MonteCarloLocalizer::estimate() const {
     out.covariance += p.weight * e * e.transpose();
   }
   out.cluster_weight = sw;
-  out.clusters = static_cast<std::size_t>(clusters);
+  out.clusters = clusters;
   return out;
 }
 

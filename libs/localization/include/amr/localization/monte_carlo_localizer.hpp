@@ -64,8 +64,21 @@ struct LocalizerParams {
   // is lowered (bisection) until it leaves that many. Scans then cannot wipe out all but one of
   // several hypotheses that the map does not tell apart (the mirrored corridor), which is how a
   // filter ends up confident and wrong. A tracking cloud (spread below the limit) is not capped.
-  double ess_floor_ratio = 0.0;         // [0, 1); 0 (default) turns it off; 0.5 for a global start
+  double ess_floor_ratio = 0.0;         // [0, 1); 0 (default) turns it off
   double ess_floor_min_spread_m = 1.0;  // >= 0
+  // Global localization (the default guard against a confident wrong pick), from setUniform()
+  // until the cloud's position spread first falls to global_spread_m: the particles are grouped
+  // into hypotheses (the estimate's clusters), and one scan may make a hypothesis at most
+  // hypothesis_evidence_cap_nats less likely relative to the best one (a cluster that loses
+  // more keeps best - cap; within a cluster the weights stay the full posterior's). Successive
+  // scans from nearly the same pose see the same map errors, so their Bayes factors between
+  // distant hypotheses are not independent; capped, a hypothesis must lose scan after scan to
+  // go. Tracking and kidnap recovery (after setInitialPose(), or once the cloud concentrated)
+  // are not affected.
+  double hypothesis_evidence_cap_nats = 0.5;  // >= 0; 0 turns it off
+  double global_spread_m = 1.0;               // >= 0
+  double global_smoothing = 1.0;              // >= 0; 0 turns it off
+  int global_yaw_samples = 36;                // >= 0; 0 or 1 turns it off
 
   // Update gating: a scan is used only once the odometry moved this much since the last used
   // scan (AMCL's update_min_d / update_min_a), so a standing robot does not collapse its cloud
@@ -135,8 +148,9 @@ const char* toString(Status status);
 
 struct UpdateReport {
   std::size_t beams_used = 0;
-  double ess_before = 0.0;  // effective sample size after weighting
-  double exponent = 0.0;    // the beam exponent used (beam_weight, or lower: ess_floor_ratio)
+  double ess_before = 0.0;       // effective sample size after weighting
+  double exponent = 0.0;         // the beam exponent used (beam_weight, or lower: ess_floor_ratio)
+  bool evidence_capped = false;  // global localization: a hypothesis kept at the cap
   bool resampled = false;
   double injection_ratio = 0.0;  // share of random particles drawn at this resampling
   std::size_t particles = 0;     // after the update
@@ -183,6 +197,7 @@ class MonteCarloLocalizer {
  private:
   geometry::Pose2 randomFreePose();
   void resample(double injection_ratio);
+  void resetQuality();
 
   LocalizerParams params_;
   std::mt19937_64 rng_;
@@ -197,6 +212,12 @@ class MonteCarloLocalizer {
   bool force_update_ = true;
   double w_slow_ = 0.0;
   double w_fast_ = 0.0;
+  double slow_sum_ = 0.0;  // the averages before their bias correction
+  double fast_sum_ = 0.0;
+  double slow_decay_ = 1.0;  // (1 - alpha)^updates
+  double fast_decay_ = 1.0;
+  bool global_ = false;        // since setUniform(), until the cloud first concentrates
+  bool global_first_ = false;  // the first update after setUniform() (headings from the scan)
 };
 
 }  // namespace amr::localization
