@@ -13,6 +13,7 @@ set(AMR_LIBS
   slam          # online 2D SLAM: correlative matching + odometry, log-odds map (after maps: uses its grid type)
   localization  # Monte Carlo localizer in a known map (no DDS)
   costmap       # costmap_2d-style layered costmaps: static, obstacle, inflation (no DDS)
+  perception    # moving obstacles: background subtraction, blobs, Kalman tracks (no DDS)
   simulation    # embedded world, simulated sensors and base
   harness       # closed-loop harness: World + navigation libraries on simulated time
   protocols     # AgileX CAN v2 and RPLIDAR codecs

@@ -1,0 +1,205 @@
+#include "amr/perception/obstacle_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace amr::perception {
+
+namespace {
+
+std::string joined(const std::vector<std::string>& errors) {
+  std::string s;
+  for (const auto& e : errors)
+    s += (s.empty() ? "" : "; ") + e;
+  return s;
+}
+
+bool positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+
+}  // namespace
+
+std::vector<std::string> TrackerParams::validate() const {
+  std::vector<std::string> e;
+  if (!positive(filter.acceleration_std_mps2))
+    e.emplace_back("filter.acceleration_std_mps2 must be finite and > 0");
+  if (!positive(filter.measurement_std_m))
+    e.emplace_back("filter.measurement_std_m must be finite and > 0");
+  if (!positive(filter.initial_velocity_std_mps))
+    e.emplace_back("filter.initial_velocity_std_mps must be finite and > 0");
+  if (!positive(gate_chi2)) e.emplace_back("gate_chi2 must be finite and > 0");
+  if (!positive(max_association_distance_m))
+    e.emplace_back("max_association_distance_m must be finite and > 0");
+  if (confirm_hits < 1) e.emplace_back("confirm_hits must be >= 1");
+  if (max_misses < 1) e.emplace_back("max_misses must be >= 1");
+  if (!(std::isfinite(moving_speed_mps) && moving_speed_mps >= 0.0))
+    e.emplace_back("moving_speed_mps must be finite and >= 0");
+  if (!(std::isfinite(moving_chi2) && moving_chi2 >= 0.0))
+    e.emplace_back("moving_chi2 must be finite and >= 0");
+  if (!(std::isfinite(radius_smoothing) && radius_smoothing > 0.0 && radius_smoothing <= 1.0))
+    e.emplace_back("radius_smoothing must be in (0, 1]");
+  return e;
+}
+
+std::vector<std::string> ObstacleTrackerParams::validate() const {
+  std::vector<std::string> e;
+  for (const auto& s : background.validate())
+    e.push_back("background." + s);
+  for (const auto& s : blobs.validate())
+    e.push_back("blobs." + s);
+  for (const auto& s : tracks.validate())
+    e.push_back("tracks." + s);
+  return e;
+}
+
+namespace {
+const ObstacleTrackerParams& checked(const ObstacleTrackerParams& p) {
+  const auto errors = p.validate();
+  if (!errors.empty()) throw std::invalid_argument("ObstacleTrackerParams: " + joined(errors));
+  return p;
+}
+}  // namespace
+
+ObstacleTracker::ObstacleTracker(ObstacleTrackerParams params)
+    : params_(checked(params)), background_(params_.background), blobs_(params_.blobs) {}
+
+void ObstacleTracker::reset() {
+  background_.reset();
+  tracks_.clear();
+  filters_.clear();
+  detections_.clear();
+  have_time_ = false;
+}
+
+void ObstacleTracker::refresh(Track& track, const TrackFilter& filter) const {
+  const TrackerParams& p = params_.tracks;
+  track.position_m = filter.position();
+  track.velocity_mps = filter.velocity();
+  track.covariance = filter.covariance();
+  track.confirmed = track.confirmed || track.hits >= p.confirm_hits;
+  const Eigen::Vector2d v = filter.velocity();
+  const double chi2 = v.dot(filter.velocityCovariance().ldlt().solve(v));
+  track.moving = track.confirmed && v.norm() > p.moving_speed_mps && chi2 > p.moving_chi2;
+}
+
+void ObstacleTracker::associate() {
+  const TrackerParams& p = params_.tracks;
+  pairs_.clear();
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    for (std::size_t d = 0; d < detections_.size(); ++d) {
+      const Eigen::Vector2d z = detections_[d].position_m;
+      if ((z - filters_[t].position()).norm() > p.max_association_distance_m) continue;
+      const double d2 = filters_[t].mahalanobis2(z);
+      if (d2 <= p.gate_chi2) pairs_.push_back({d2, t, d});
+    }
+  }
+  // Nearest first; confirmed tracks before tentative ones at equal distance.
+  std::sort(pairs_.begin(), pairs_.end(), [this](const Pair& a, const Pair& b) {
+    if (a.d2 != b.d2) return a.d2 < b.d2;
+    return tracks_[a.track].confirmed && !tracks_[b.track].confirmed;
+  });
+  assigned_.assign(tracks_.size(), -1);
+  used_.assign(detections_.size(), false);
+  for (const Pair& pr : pairs_) {
+    if (assigned_[pr.track] >= 0 || used_[pr.detection]) continue;
+    assigned_[pr.track] = static_cast<int>(pr.detection);
+    used_[pr.detection] = true;
+  }
+}
+
+std::vector<Track> ObstacleTracker::update(const costmap::Costmap& local_window,
+                                           const geometry::Pose2& odom_to_base, std::int64_t t_ns) {
+  ++counters_.frames;
+  if (!std::isfinite(odom_to_base.x) || !std::isfinite(odom_to_base.y)) {
+    ++counters_.invalid_frames;
+    return {};
+  }
+  const FrameStatus status = background_.update(local_window, t_ns);
+  if (status == FrameStatus::kInvalid) {
+    ++counters_.invalid_frames;
+    return {};
+  }
+  if (status == FrameStatus::kRestarted) {
+    ++counters_.restarts;
+    counters_.tracks_dropped += tracks_.size();
+    tracks_.clear();
+    filters_.clear();
+  }
+  const double dt_s = have_time_ ? 1e-9 * static_cast<double>(t_ns - last_ns_) : 0.0;
+  last_ns_ = t_ns;
+  have_time_ = true;
+
+  blobs_.detect(background_.foreground(), background_.occupied(), background_.geometry(),
+                odom_to_base.translation(), detections_);
+  counters_.detections += detections_.size();
+
+  for (auto& f : filters_)
+    f.predict(dt_s);
+  for (auto& t : tracks_)
+    t.age_s += dt_s;
+  associate();
+
+  const TrackerParams& p = params_.tracks;
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    Track& track = tracks_[t];
+    if (assigned_[t] >= 0) {
+      const Detection& d = detections_[static_cast<std::size_t>(assigned_[t])];
+      filters_[t].correct(d.position_m);
+      ++track.hits;
+      track.misses = 0;
+      track.radius_m += p.radius_smoothing * (d.radius_m - track.radius_m);
+      track.last_detection_ns = t_ns;
+      const bool was = track.confirmed;
+      refresh(track, filters_[t]);
+      if (!was && track.confirmed) ++counters_.tracks_confirmed;
+    } else {
+      ++track.misses;
+      refresh(track, filters_[t]);
+    }
+  }
+  // Drop: M misses in a row, or predicted out of the window.
+  const auto& g = background_.geometry();
+  const double x1 = g.origin_x_m + g.width * g.resolution_m;
+  const double y1 = g.origin_y_m + g.height * g.resolution_m;
+  std::size_t keep = 0;
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    const Eigen::Vector2d q = filters_[t].position();
+    const bool out = !(q.x() >= g.origin_x_m && q.x() < x1 && q.y() >= g.origin_y_m && q.y() < y1);
+    // A tentative track that misses is dropped at once: it was most likely noise.
+    const int allowed = tracks_[t].confirmed ? p.max_misses : 1;
+    if (tracks_[t].misses >= allowed || out) {
+      ++counters_.tracks_dropped;
+      continue;
+    }
+    if (keep != t) {
+      tracks_[keep] = tracks_[t];
+      filters_[keep] = filters_[t];
+    }
+    ++keep;
+  }
+  tracks_.resize(keep);
+  filters_.resize(keep);
+  // New tentative tracks from the detections no track took.
+  for (std::size_t d = 0; d < detections_.size(); ++d) {
+    if (used_[d]) continue;
+    Track track;
+    track.id = next_id_++;
+    track.hits = 1;
+    track.radius_m = detections_[d].radius_m;
+    track.last_detection_ns = t_ns;
+    filters_.emplace_back(p.filter, detections_[d].position_m);
+    refresh(track, filters_.back());
+    tracks_.push_back(track);
+    ++counters_.tracks_created;
+  }
+  std::vector<Track> out;
+  for (const auto& t : tracks_)
+    if (t.confirmed) out.push_back(t);
+  return out;
+}
+
+}  // namespace amr::perception
