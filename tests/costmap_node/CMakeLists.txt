@@ -12,3 +12,11 @@ amr_add_test(test_costmap_node
   TIMEOUT 120)
 target_include_directories(test_costmap_node PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_costmap_node amr_costmap_node)
+
+amr_add_test(test_costmap_sim
+  SOURCES test_costmap_sim.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 180)
+target_include_directories(test_costmap_sim PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_costmap_sim amr_costmap_node amr_mapping amr_simulator
+  amr_robot_state_publisher amr_scan_fusion)

@@ -37,6 +37,7 @@ struct Status {
 
 struct Update {
   std::string frame;
+  std::int64_t stamp_ns = 0;
   std::int32_t x = 0, y = 0;
   std::uint32_t width = 0, height = 0;
   std::vector<std::int8_t> data;
@@ -82,6 +83,7 @@ struct Grid {
   void update(const msg::OccupancyGridUpdate& m) {
     Update u;
     u.frame = std::string(dds::view(m.header.frame_id));
+    u.stamp_ns = toNanoseconds(m.header.stamp);
     u.x = m.x;
     u.y = m.y;
     u.width = m.width;
