@@ -152,22 +152,39 @@ TEST(CostmapNode, GlobalUpdateBoxCoversTheNewObstacleOnly) {
 
   // Bad input: NaN points, a cloud without z, a cloud in an unknown frame, a map in odom, a map
   // with too few cells.
+  // The cloud reader keeps 2 samples (best effort): send one bad cloud at a time, in turn, until
+  // each was counted.
   const float nan = NAN;
-  feed.sendCloud({{nan, 0.0F, 0.2F}, {1.025F, 0.025F, 0.2F}}, "base_footprint");
-  feed.sendCloud({{1.0F, 1.0F, 0.2F}}, "base_footprint", 2);
-  feed.sendCloud({{1.0F, 1.0F, 0.2F}}, "nowhere");
-  feed.sendMap("odom");
-  probe.spinUntil([] { return false; }, 300ms);
-  feed.sendMap("map", kW * kH - 7);
   const std::string obs = "obstacle layer /scan_points";
   const std::string stat = "static layer /map";
+  int turn = 0;
+  auto last = Clock::now() - 1s;
+  const auto sendBadClouds = [&] {
+    if (Clock::now() - last < 100ms) return;
+    last = Clock::now();
+    switch (turn++ % 3) {
+      case 0:
+        feed.sendCloud({{nan, 0.0F, 0.2F}, {1.025F, 0.025F, 0.2F}}, "base_footprint");
+        break;
+      case 1:
+        feed.sendCloud({{1.0F, 1.0F, 0.2F}}, "base_footprint", 2);
+        break;
+      default:
+        feed.sendCloud({{1.0F, 1.0F, 0.2F}}, "nowhere");
+    }
+  };
+  feed.sendMap("odom");
+  ASSERT_TRUE(
+      probe.spinUntil([&] { return probe.counter(stat, "rejected") >= 1; }, 20s, sendBadClouds))
+      << node.output();
+  feed.sendMap("map", kW * kH - 7);
   ASSERT_TRUE(probe.spinUntil(
       [&] {
         return probe.counter(obs, "points_non_finite") >= 1 &&
                probe.counter(obs, "dropped_malformed") >= 1 &&
                probe.counter(obs, "tf_dropped") >= 1 && probe.counter(stat, "rejected") >= 2;
       },
-      20s))
+      20s, sendBadClouds))
       << node.output();
   const Status obs_status = probe.statuses[obs];
   EXPECT_EQ(obs_status.level, 1) << obs_status.message;  // WARN
