@@ -21,6 +21,10 @@ namespace {
 constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
 // Spread above which the localization status says it is unsure (a symmetric corridor).
 constexpr double kUnsureSpreadM = 0.5;
+// /scan_points counts as arriving while a usable cloud came within this (scans then wait for
+// theirs); the status warns when more than this share of a window's scans went without.
+constexpr double kPointsArrivingS = 1.0;
+constexpr double kWithoutPointsWarnRatio = 0.5;
 
 double seconds(std::int64_t ns) {
   return static_cast<double>(ns) * 1e-9;
@@ -322,6 +326,8 @@ std::vector<std::string> Mapping::Params::validate() const {
     errors.emplace_back("map_yaml is required in mode localization (a Nav2 map YAML)");
   if (mode == Mode::kSlam && initial_pose.mode == InitialPoseMode::kUniform)
     errors.emplace_back("initial_pose.mode uniform is for mode localization only");
+  if (!(slam_points_min_z_m < slam_points_max_z_m))
+    errors.emplace_back("slam_points_min_z_m must be below slam_points_max_z_m");
   if (filter_timeout_s > transform_tolerance_s + 10.0)
     errors.emplace_back("filter_timeout_s is implausibly long");
   if (mode == Mode::kSlam) addPrefixed(errors, slamParams().validate(), "slam: ");
@@ -345,6 +351,24 @@ void Mapping::declareParams(params::Registry& r, Params& p) {
   r.declare("odometry_topic", p.odometry_topic,
             {.description = "slam: nav_msgs/Odometry whose pose covariance weighs the odometry; "
                             "empty: the library's floors only"});
+  r.declare("scan_points_topic", p.scan_points_topic,
+            {.description = "slam: every return of the same merge as /scan (sensor_msgs/"
+                            "PointCloud2, x y z float32 in base_frame, the scan's stamp): hits "
+                            "that /scan's nearest-per-bin drops; empty: /scan alone"});
+  r.declare("slam_points_min_z_m", p.slam_points_min_z_m,
+            {.description = "slam: points of scan_points_topic below this height in base_frame "
+                            "are left out (depth returns off the lidars' plane)",
+             .unit = "m",
+             .min = -10.0,
+             .max = 10.0});
+  r.declare("slam_points_max_z_m", p.slam_points_max_z_m,
+            {.description = "slam: and above this", .unit = "m", .min = -10.0, .max = 10.0});
+  r.declare("scan_points_wait_s", p.scan_points_wait_s,
+            {.description = "slam: a scan whose odometry is known waits at most this for its "
+                            "cloud (while clouds arrive), then is used alone",
+             .unit = "s",
+             .min = 0.0,
+             .max = 2.0});
   r.declare("transform_tolerance_s", p.transform_tolerance_s,
             {.description = "map -> odom is stamped this far after its scan (AMCL's "
                             "transform_tolerance), so map -> base can be looked up at the latest "
@@ -449,6 +473,17 @@ Mapping::Mapping(Node& node, const Params& p)
             ++odometry_received_;
           });
     }
+    if (!p.scan_points_topic.empty()) {
+      points_sub_ = node.createSubscription<msg::PointCloud2>(
+          p.scan_points_topic, topics::kScanPoints.qos.reader,
+          [this](const msg::PointCloud2& m, const dds::SampleInfo&) { onCloud(m); });
+      // Scans that wait for their cloud are let go after scan_points_wait_s even if no cloud
+      // and no scan comes.
+      points_timer_ = node.createTimer(
+          std::chrono::duration_cast<Duration>(
+              std::chrono::duration<double>(std::max(0.01, p.scan_points_wait_s / 2.0))),
+          [this] { drainReady(); });
+    }
   }
 
   scan_filter_ = std::make_unique<tf_ros::MessageFilter<geometry::LaserScanData>>(
@@ -456,7 +491,7 @@ Mapping::Mapping(Node& node, const Params& p)
       tf::MessageFilterParams{.target_frames = {p.odom_frame},
                               .queue_size = static_cast<std::size_t>(p.filter_queue_size),
                               .timeout_s = p.filter_timeout_s},
-      [this](geometry::LaserScanData& scan) { onScan(scan); });
+      [this](geometry::LaserScanData& scan) { onScanReady(scan); });
   scan_filter_->setDropCallback(
       [this](const geometry::LaserScanData& scan, tf::DropReason reason, std::string_view why) {
         filter_drop_.note(node_.nowNs(), std::string(tf::toString(reason)) + " (frame '" +
@@ -469,6 +504,13 @@ Mapping::Mapping(Node& node, const Params& p)
 
   const std::string scan_name = node.resolveTopic(p.scan_topic);
   diagnostics_.add("input " + scan_name, [this](DiagnosticStatusBuilder& s) { reportInput(s); });
+  if (slam_) {
+    const std::string points_name = p.scan_points_topic.empty()
+                                        ? std::string("/scan_points")
+                                        : node.resolveTopic(p.scan_points_topic);
+    diagnostics_.add("input " + points_name,
+                     [this](DiagnosticStatusBuilder& s) { reportPoints(s); });
+  }
   diagnostics_.add("odometry", [this](DiagnosticStatusBuilder& s) { reportOdometry(s); });
   if (mcl_) {
     diagnostics_.add("initial pose", [this](DiagnosticStatusBuilder& s) { reportInitialPose(s); });
@@ -508,7 +550,84 @@ std::optional<geometry::LaserScanData> Mapping::fromScan(const msg::LaserScan& m
   return scan;
 }
 
-void Mapping::onScan(const geometry::LaserScanData& scan) {
+void Mapping::onScanReady(geometry::LaserScanData& scan) {
+  if (!points_sub_) {
+    onScan(scan, nullptr);
+    return;
+  }
+  ready_.push_back({std::move(scan), node_.nowNs()});
+  drainReady();
+}
+
+void Mapping::onCloud(const msg::PointCloud2& m) {
+  const std::int64_t now = node_.nowNs();
+  if (now <= 0) return;  // before /clock: its scan is dropped as well
+  ++clouds_received_;
+  const CloudStatus st = fromMsg(m, cloud_);
+  any_cloud_ = true;
+  last_cloud_stamp_ns_ = cloud_.stamp_ns;
+  points_non_finite_ += cloud_.non_finite;
+  if (st != CloudStatus::kOk) {
+    cloud_malformed_.note(now, std::string(toString(st)) + " (frame '" + cloud_.frame_id + "')");
+  } else if (cloud_.frame_id != p_.base_frame) {
+    cloud_not_base_frame_.note(now, "frame '" + cloud_.frame_id + "' is not " + p_.base_frame);
+  } else {
+    StoredCloud c;
+    c.stamp_ns = cloud_.stamp_ns;
+    points_out_of_band_ +=
+        pointsInBand(cloud_.points, p_.slam_points_min_z_m, p_.slam_points_max_z_m, c.returns_base);
+    points_in_band_ += c.returns_base.size();
+    clouds_.push_back(std::move(c));
+    while (clouds_.size() > static_cast<std::size_t>(p_.filter_queue_size))
+      clouds_.pop_front();
+    last_cloud_rx_ns_ = now;
+  }
+  drainReady();
+}
+
+const Mapping::StoredCloud* Mapping::findCloud(std::int64_t stamp_ns) const {
+  for (auto it = clouds_.rbegin(); it != clouds_.rend(); ++it) {
+    if (it->stamp_ns == stamp_ns) return &*it;
+  }
+  return nullptr;
+}
+
+// In arrival order (the libraries' time must not go back): the oldest ready scan goes with its
+// cloud, or alone once its cloud cannot come any more (a later cloud arrived, it waited
+// scan_points_wait_s, clouds stopped, too many wait).
+void Mapping::drainReady() {
+  const std::int64_t now = node_.nowNs();
+  const auto wait_ns = static_cast<std::int64_t>(std::llround(p_.scan_points_wait_s * 1e9));
+  while (!ready_.empty()) {
+    const ReadyScan& head = ready_.front();
+    const StoredCloud* cloud = findCloud(head.scan.stamp_ns);
+    // A cloud with an empty band would leave the map without hits: /scan's bins then.
+    if (cloud != nullptr && cloud->returns_base.empty()) cloud = nullptr;
+    if (cloud == nullptr) {
+      const bool arriving =
+          last_cloud_rx_ns_ != 0 && std::abs(seconds(now - last_cloud_rx_ns_)) <= kPointsArrivingS;
+      const bool overtaken = any_cloud_ && last_cloud_stamp_ns_ >= head.scan.stamp_ns;
+      const bool waited = now - head.ready_ns >= wait_ns || now < head.ready_ns;
+      const bool full = ready_.size() > static_cast<std::size_t>(p_.filter_queue_size);
+      if (arriving && !overtaken && !waited && !full) return;
+    }
+    const ReadyScan scan = std::move(ready_.front());
+    ready_.pop_front();
+    if (cloud != nullptr) {
+      ++scans_with_points_;
+      ++window_with_points_;
+      ++clouds_used_;
+    } else {
+      ++scans_without_points_;
+      ++window_without_points_;
+    }
+    // `cloud` points into clouds_, which onScan does not touch.
+    onScan(scan.scan, cloud != nullptr ? &cloud->returns_base : nullptr);
+  }
+}
+
+void Mapping::onScan(const geometry::LaserScanData& scan,
+                     const std::vector<Eigen::Vector2d>* returns_base) {
   const std::int64_t now = node_.nowNs();
   const tf::TimePoint stamp{scan.stamp_ns};
   const auto odom = buffer_.lookup(p_.odom_frame, p_.base_frame, stamp);
@@ -541,16 +660,19 @@ void Mapping::onScan(const geometry::LaserScanData& scan) {
   const std::int64_t t_ns = scan.stamp_ns + time_offset_ns_;
   ++scans_used_;
   if (slam_) {
-    processSlam(scan, odom_pose, t_ns);
+    processSlam(scan, returns_base, odom_pose, t_ns);
   } else {
     processLocalization(scan, odom_pose, t_ns);
   }
 }
 
-void Mapping::processSlam(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
-                          std::int64_t t_ns) {
-  const slam::UpdateResult r =
-      slam_->addScan(scan, odom_pose, odom_covariance_.value_or(Eigen::Matrix3d::Zero()), t_ns);
+void Mapping::processSlam(const geometry::LaserScanData& scan,
+                          const std::vector<Eigen::Vector2d>* returns_base,
+                          const geometry::Pose2& odom_pose, std::int64_t t_ns) {
+  const Eigen::Matrix3d odom_cov = odom_covariance_.value_or(Eigen::Matrix3d::Zero());
+  const slam::UpdateResult r = returns_base != nullptr
+                                   ? slam_->addScan(scan, *returns_base, odom_pose, odom_cov, t_ns)
+                                   : slam_->addScan(scan, odom_pose, odom_cov, t_ns);
   last_status_ = std::string(slam::toString(r.status));
   if (r.status == slam::UpdateStatus::kRejected) return;
   ++updates_;
@@ -677,6 +799,60 @@ void Mapping::reportInput(DiagnosticStatusBuilder& s) {
   if (filter_drop_.recent(now, kRecentS))
     s.mergeSummary(DiagnosticLevel::Warn,
                    "scan dropped waiting for odometry: " + filter_drop_.detail);
+}
+
+void Mapping::reportPoints(DiagnosticStatusBuilder& s) {
+  const std::int64_t now = node_.nowNs();
+  const std::uint64_t with = window_with_points_;
+  const std::uint64_t without = window_without_points_;
+  window_with_points_ = 0;
+  window_without_points_ = 0;
+  if (!points_sub_) {
+    s.add("topic", "none");
+    s.summary(DiagnosticLevel::Ok, "off (scan_points_topic empty): /scan's bins alone");
+    return;
+  }
+  s.add("received", clouds_received_);
+  if (last_cloud_rx_ns_ != 0) {
+    s.add("age_s", seconds(now - last_cloud_rx_ns_));
+  } else {
+    s.add("age_s", "never");
+  }
+  s.add("used", clouds_used_);
+  s.add("held", static_cast<std::uint64_t>(clouds_.size()));
+  s.add("dropped_malformed", cloud_malformed_.count);
+  if (cloud_malformed_.count > 0) s.add("last_malformed", cloud_malformed_.detail);
+  s.add("dropped_not_base_frame", cloud_not_base_frame_.count);
+  if (cloud_not_base_frame_.count > 0) s.add("last_not_base_frame", cloud_not_base_frame_.detail);
+  s.add("points_non_finite", points_non_finite_);
+  s.add("points_out_of_band", points_out_of_band_);
+  s.add("points_in_band", points_in_band_);
+  s.add("band_m", formatDiagnosticValue(p_.slam_points_min_z_m) + " .. " +
+                      formatDiagnosticValue(p_.slam_points_max_z_m));
+  s.add("scans_with_points", scans_with_points_);
+  s.add("scans_without_points", scans_without_points_);
+  s.add("scans_waiting", static_cast<std::uint64_t>(ready_.size()));
+  const bool arriving =
+      last_cloud_rx_ns_ != 0 && std::abs(seconds(now - last_cloud_rx_ns_)) <= kPointsArrivingS;
+  s.summary(DiagnosticLevel::Ok, "ok");
+  if (last_cloud_rx_ns_ == 0) {
+    s.summary(DiagnosticLevel::Ok, "nothing usable received on " +
+                                       node_.resolveTopic(p_.scan_points_topic) +
+                                       ": /scan's bins alone");
+  } else if (!arriving) {
+    s.summary(DiagnosticLevel::Ok,
+              "no cloud for " + formatDiagnosticValue(kPointsArrivingS) + " s: /scan's bins alone");
+  } else if (with + without > 0 &&
+             static_cast<double>(without) >
+                 kWithoutPointsWarnRatio * static_cast<double>(with + without)) {
+    s.summary(DiagnosticLevel::Warn, "scans without their points: " + std::to_string(without) +
+                                         " of " + std::to_string(with + without));
+  }
+  if (cloud_malformed_.recent(now, kRecentS))
+    s.mergeSummary(DiagnosticLevel::Warn, "malformed cloud: " + cloud_malformed_.detail);
+  if (cloud_not_base_frame_.recent(now, kRecentS))
+    s.mergeSummary(DiagnosticLevel::Warn,
+                   "cloud not in base frame: " + cloud_not_base_frame_.detail);
 }
 
 void Mapping::reportOdometry(DiagnosticStatusBuilder& s) {

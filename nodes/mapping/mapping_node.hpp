@@ -1,5 +1,6 @@
 // amr_mapping: one executable, parameter `mode`.
-//  - slam: amr_slam's online SLAM on /scan (base_footprint) and the odometry (odom ->
+//  - slam: amr_slam's online SLAM on /scan (base_footprint) with every return of the same merge
+//    from /scan_points (paired by stamp, the lidars' height band only) and the odometry (odom ->
 //    base_footprint on /tf at each scan's stamp, /odometry/filtered for its covariance);
 //    publishes /map (latched, at most map_rate_hz) and map -> odom on /tf.
 //  - localization: loads a Nav2 map (map_yaml), serves it on /map latched as map_server does, and
@@ -12,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -30,6 +32,7 @@
 #include "amr/tf_ros/message_filter.hpp"
 #include "amr/tf_ros/transform_broadcaster.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
+#include "conversions.hpp"
 
 namespace amr::mapping {
 
@@ -55,8 +58,13 @@ class Mapping {
     std::string base_frame = "base_footprint";
     std::string scan_topic = "scan";
     std::string odometry_topic = "odometry/filtered";  // empty: no odometry covariance
-    double transform_tolerance_s = 0.5;                // map -> odom post-dated by this
-    double map_rate_hz = 0.5;                          // slam: /map at most this often
+    std::string scan_points_topic = "scan_points";     // slam; empty: /scan's bins only
+    // The lidars' scan plane is 0.200 m above the floor (config/robot/scout_mini.urdf), +-5 cm.
+    double slam_points_min_z_m = 0.15;
+    double slam_points_max_z_m = 0.25;
+    double scan_points_wait_s = 0.1;     // a scan out of the tf filter waits this for its cloud
+    double transform_tolerance_s = 0.5;  // map -> odom post-dated by this
+    double map_rate_hz = 0.5;            // slam: /map at most this often
     std::int32_t filter_queue_size = 10;
     double filter_timeout_s = 0.3;
     InitialPoseParams initial_pose;
@@ -88,11 +96,28 @@ class Mapping {
     bool recent(std::int64_t now_ns, double window_s) const;
   };
 
+  // A scan out of the tf filter and the time (node clock) it came out.
+  struct ReadyScan {
+    geometry::LaserScanData scan;
+    std::int64_t ready_ns = 0;
+  };
+  // The in-band returns of one /scan_points cloud, kept until its scan comes.
+  struct StoredCloud {
+    std::int64_t stamp_ns = 0;
+    std::vector<Eigen::Vector2d> returns_base;
+  };
+
   std::optional<geometry::LaserScanData> fromScan(const msg::LaserScan& m);
-  void onScan(const geometry::LaserScanData& scan);
+  void onScanReady(geometry::LaserScanData& scan);
+  void onCloud(const msg::PointCloud2& m);
+  void drainReady();
+  const StoredCloud* findCloud(std::int64_t stamp_ns) const;
+  void onScan(const geometry::LaserScanData& scan,
+              const std::vector<Eigen::Vector2d>* returns_base);
   void onInitialPose(const msg::PoseWithCovarianceStamped& m);
-  void processSlam(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
-                   std::int64_t t_ns);
+  void processSlam(const geometry::LaserScanData& scan,
+                   const std::vector<Eigen::Vector2d>* returns_base,
+                   const geometry::Pose2& odom_pose, std::int64_t t_ns);
   void processLocalization(const geometry::LaserScanData& scan, const geometry::Pose2& odom_pose,
                            std::int64_t t_ns);
   void applyInitialPose(const geometry::Pose2& pose, const Eigen::Matrix3d& covariance);
@@ -100,6 +125,7 @@ class Mapping {
   void publishPose(std::int64_t stamp_ns);
   void publishMap();
   void reportInput(DiagnosticStatusBuilder& s);
+  void reportPoints(DiagnosticStatusBuilder& s);
   void reportOdometry(DiagnosticStatusBuilder& s);
   void reportInitialPose(DiagnosticStatusBuilder& s);
   void reportEstimator(DiagnosticStatusBuilder& s);
@@ -127,6 +153,24 @@ class Mapping {
   Problem odometry_backwards_;
   Problem no_odometry_;  // the lookup failed after delivery (cleared buffer)
   Problem initial_pose_rejected_;
+  // /scan_points (slam).
+  Cloud cloud_;                     // reused
+  std::deque<StoredCloud> clouds_;  // the last filter_queue_size usable clouds
+  std::deque<ReadyScan> ready_;     // scans out of the filter waiting for their cloud
+  std::uint64_t clouds_received_ = 0;
+  std::uint64_t clouds_used_ = 0;
+  Problem cloud_malformed_;
+  Problem cloud_not_base_frame_;
+  std::uint64_t points_non_finite_ = 0;
+  std::uint64_t points_out_of_band_ = 0;
+  std::uint64_t points_in_band_ = 0;
+  std::int64_t last_cloud_rx_ns_ = 0;     // a usable cloud, node clock
+  std::int64_t last_cloud_stamp_ns_ = 0;  // the last cloud's stamp (usable or not)
+  bool any_cloud_ = false;
+  std::uint64_t scans_with_points_ = 0;
+  std::uint64_t scans_without_points_ = 0;
+  std::uint64_t window_with_points_ = 0;
+  std::uint64_t window_without_points_ = 0;
   std::uint64_t initial_poses_ = 0;
   std::uint64_t odometry_received_ = 0;
   std::optional<Eigen::Matrix3d> odom_covariance_;
@@ -146,11 +190,13 @@ class Mapping {
 
   std::unique_ptr<tf_ros::MessageFilter<geometry::LaserScanData>> scan_filter_;
   std::shared_ptr<dds::Subscription<msg::LaserScan>> scan_sub_;
+  std::shared_ptr<dds::Subscription<msg::PointCloud2>> points_sub_;
   std::shared_ptr<dds::Subscription<msg::Odometry>> odom_sub_;
   std::shared_ptr<dds::Subscription<msg::PoseWithCovarianceStamped>> initial_pose_sub_;
   std::shared_ptr<dds::Publisher<msg::OccupancyGrid>> map_pub_;
   std::shared_ptr<dds::Publisher<msg::PoseWithCovarianceStamped>> pose_pub_;
   std::uint64_t map_timer_ = 0;
+  std::uint64_t points_timer_ = 0;
   DiagnosticsUpdater diagnostics_;
 };
 

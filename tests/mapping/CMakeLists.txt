@@ -1,3 +1,9 @@
+# The node's conversions (bytes of /scan_points in, points out).
+amr_add_test(test_mapping_conversions
+  SOURCES test_mapping_conversions.cpp
+  DEPS amr::amr_runtime amr::amr_tf_ros amr::amr_maps)
+target_include_directories(test_mapping_conversions PRIVATE ${AMR_SOURCE_DIR}/nodes/mapping)
+
 # amr_mapping as a process: fed by the test (synthetic room, test-driven /clock), and beside
 # amr_simulator and amr_scan_fusion on cim_lab (DDS, own domain per test process).
 amr_add_test(test_mapping_node

@@ -1,13 +1,15 @@
 // What the mapping tests see of the graph: /map, /amcl_pose, map -> odom on /tf, the node's
 // /diagnostics, /sim/ground_truth; and what they inject: /clock, odom -> base_footprint, /scan,
-// /initialpose. A small asymmetric room map, written as Nav2 YAML + PGM, with a ray caster for
-// synthetic scans in it.
+// /scan_points, /initialpose. A small asymmetric room map, written as Nav2 YAML + PGM, with a ray
+// caster for synthetic scans in it.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -186,6 +188,7 @@ class Probe {
     clock_pub_ = node->createPublisher(topics::kClock);
     tf_pub_ = node->createPublisher(topics::kTf);
     scan_pub_ = node->createPublisher(topics::kScan);
+    points_pub_ = node->createPublisher(topics::kScanPoints);
     initial_pub_ = node->createPublisher(topics::kInitialPose);
     cmd_pub_ = node->createPublisher(topics::kCmdVel);
   }
@@ -230,6 +233,34 @@ class Probe {
     s.range_max = 12.0F;
     dds::borrow(s.ranges, ranges);
     scan_pub_->publish(s);
+  }
+  // /scan_points: points {x, y, z} in base_footprint, laid out as 16 bytes (intensity, z, x, y)
+  // so the node must find the fields by name. A NaN x is sent as is.
+  void sendPoints(std::int64_t t_ns, const std::vector<std::array<float, 3>>& xyz) {
+    cloud_bytes_.assign(xyz.size() * 16, 0);
+    for (std::size_t i = 0; i < xyz.size(); ++i) {
+      const float v[4] = {1.0F, xyz[i][2], xyz[i][0], xyz[i][1]};
+      std::memcpy(cloud_bytes_.data() + i * 16, v, sizeof(v));
+    }
+    static const std::string kNames[4] = {"intensity", "z", "x", "y"};
+    for (int i = 0; i < 4; ++i) {
+      cloud_fields_[i] = msg::PointField{};
+      dds::borrow(cloud_fields_[i].name, kNames[i]);
+      cloud_fields_[i].offset = static_cast<std::uint32_t>(4 * i);
+      cloud_fields_[i].datatype = msg::PointFieldConstants::FLOAT32;
+      cloud_fields_[i].count = 1;
+    }
+    msg::PointCloud2 m{};
+    m.header.stamp = toTimeMsg(t_ns);
+    dds::borrow(m.header.frame_id, base_);
+    m.height = 1;
+    m.width = static_cast<std::uint32_t>(xyz.size());
+    dds::borrow(m.fields, cloud_fields_.data(), cloud_fields_.size());
+    m.point_step = 16;
+    m.row_step = m.width * 16;
+    m.is_dense = false;
+    dds::borrow(m.data, cloud_bytes_);
+    points_pub_->publish(m);
   }
   void sendInitialPose(const Pose& p, double std_xy, double std_yaw, std::int64_t t_ns) {
     msg::PoseWithCovarianceStamped m{};
@@ -296,6 +327,9 @@ class Probe {
   std::shared_ptr<dds::Publisher<msg::Clock>> clock_pub_;
   std::shared_ptr<dds::Publisher<msg::TFMessage>> tf_pub_;
   std::shared_ptr<dds::Publisher<msg::LaserScan>> scan_pub_;
+  std::shared_ptr<dds::Publisher<msg::PointCloud2>> points_pub_;
+  std::vector<std::uint8_t> cloud_bytes_;
+  std::array<msg::PointField, 4> cloud_fields_{};
   std::shared_ptr<dds::Publisher<msg::PoseWithCovarianceStamped>> initial_pub_;
   std::shared_ptr<dds::Publisher<msg::Twist>> cmd_pub_;
 };

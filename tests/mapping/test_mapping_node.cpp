@@ -3,12 +3,15 @@
 // YAML + PGM. Localization: /map served latched cell for cell, /amcl_pose and map -> odom track
 // the true pose; bad input (a scan in an unknown frame, a NaN /initialpose, odometry going back
 // in time) is counted and named on /diagnostics while the node keeps localizing. SLAM: /map
-// shows the room's walls. Start-up errors (a missing or malformed map, bad parameters): exit 2.
+// shows the room's walls; with /scan_points beside /scan, a wall only the points show is mapped,
+// points off the lidars' height band are not, and clouds that never pair with their scan are a
+// WARN. Start-up errors (a missing or malformed map, bad parameters): exit 2.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <fstream>
@@ -61,7 +64,12 @@ class Rig {
 
   std::string mapYaml() const { return base_ + ".yaml"; }
 
-  // One step of sim time: /clock, odometry and a scan at the new time (frame as given).
+  // What /scan_points carries after each /scan: nothing, the merge's returns with the scan's
+  // stamp, or the same 1 ms off (never paired).
+  enum class Points { kNone, kPaired, kOtherStamp };
+
+  // One step of sim time: /clock, odometry and a scan at the new time (frame as given), then
+  // its cloud as `points` says.
   void step(const std::string& frame = "base_footprint") {
     t_ns += kStepNs;
     const Pose p = truePose(t_ns);
@@ -69,6 +77,8 @@ class Rig {
     probe.sendOdomTf(t_ns, compose(inverse(kMapToOdom), p));
     ranges_ = room.scan(p);
     probe.sendScan(t_ns, ranges_, frame);
+    if (points != Points::kNone)
+      probe.sendPoints(points == Points::kPaired ? t_ns : t_ns + 1'000'000, cloud(p));
   }
   // Steps every 25 ms of wall time (sim at about 2x) until `done`.
   bool runUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
@@ -84,8 +94,41 @@ class Rig {
     runUntil([] { return false; }, d);
   }
 
+  // Outside the room, east of its east wall (x 5.95-6.0): walls at x 6.4 (z 0.21: the lidars'
+  // plane; what a lidar sees through a door beside its jamb), 6.8 (z 0.6, a depth return) and
+  // 7.2 (z 0.05, the floor), y 0.3-3.7. /scan's bins all end on the room's walls, so only the
+  // points show them, and no bin clears them.
+  static constexpr double kHiddenWallX = 6.4;
+  static constexpr double kDepthWallX = 6.8;
+  static constexpr double kFloorWallX = 7.2;
+
+  // The cloud at true pose `p`: every finite return of the scan at the lidars' height (0.2 m),
+  // the three walls above and one NaN point, in base_footprint.
+  std::vector<std::array<float, 3>> cloud(const Pose& p) const {
+    std::vector<std::array<float, 3>> out;
+    for (std::size_t i = 0; i < ranges_.size(); ++i) {
+      const double r = ranges_[i];
+      if (!std::isfinite(r)) continue;
+      const double a =
+          -std::numbers::pi + (static_cast<double>(i) + 0.5) * std::numbers::pi / 180.0;
+      out.push_back(
+          {static_cast<float>(r * std::cos(a)), static_cast<float>(r * std::sin(a)), 0.2F});
+    }
+    const Pose base_world = inverse(p);
+    for (const auto& [x, z] : {std::pair{kHiddenWallX, 0.21}, std::pair{kDepthWallX, 0.6},
+                               std::pair{kFloorWallX, 0.05}}) {
+      for (double y = 0.3; y <= 3.7; y += 0.025) {
+        const Pose q = compose(base_world, {x, y, 0.0});
+        out.push_back({static_cast<float>(q.x), static_cast<float>(q.y), static_cast<float>(z)});
+      }
+    }
+    out.push_back({NAN, 0.0F, 0.2F});
+    return out;
+  }
+
   Probe probe;  // first: it chooses the domain the node inherits
   Room room;
+  Points points = Points::kNone;
   std::unique_ptr<ChildProcess> node;
   std::int64_t t_ns = 100'000'000'000;  // sim time starts at 100 s
 
@@ -210,46 +253,57 @@ TEST(MappingNode, BadInputIsNamedOnDiagnosticsAndTheNodeKeepsLocalizing) {
   EXPECT_EQ(loc->level, kOk) << loc->message;
 }
 
-TEST(MappingNode, SlamBuildsTheRoomAndPublishesMapToOdom) {
-  Rig r;
-  // The robot stands still until SLAM took its first scan: that pose is the map frame's start.
+// SLAM in the room's frame: the map frame is where the robot starts (it stands still until
+// SLAM took its first scan), then it drives for `drive_ns` of sim time. Leaves g_motion_start_ns
+// at the start of the drive.
+void runSlam(Rig& r, std::int64_t drive_ns, const std::vector<std::string>& extra_args = {}) {
   g_motion_start_ns = std::numeric_limits<std::int64_t>::max() / 2;
   const Pose start = truePose(0);
-  r.start(std::vector<std::string>{"--param", "mode:=slam", "--param", "map_rate_hz:=2.0",
-                                   "--param", "odometry_topic:=",
-                                   // The map frame where the robot starts: the room's frame.
-                                   "--param", "initial_pose.mode:=pose", "--param",
-                                   "initial_pose.x_m:=" + std::to_string(start.x), "--param",
-                                   "initial_pose.y_m:=" + std::to_string(start.y), "--param",
-                                   "initial_pose.yaw_rad:=" + std::to_string(start.yaw)});
+  std::vector<std::string> args{"--param", "mode:=slam", "--param", "map_rate_hz:=2.0", "--param",
+                                "odometry_topic:=",
+                                // The map frame where the robot starts: the room's frame.
+                                "--param", "initial_pose.mode:=pose", "--param",
+                                "initial_pose.x_m:=" + std::to_string(start.x), "--param",
+                                "initial_pose.y_m:=" + std::to_string(start.y), "--param",
+                                "initial_pose.yaw_rad:=" + std::to_string(start.yaw)};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  r.start(args);
   ASSERT_TRUE(r.runUntil([&] { return r.probe.counter("slam", "scans") > 0; }, 30s))
       << r.node->output();
   g_motion_start_ns = r.t_ns;
-  const std::int64_t t_end = r.t_ns + 4'000'000'000;
+  const std::int64_t t_end = r.t_ns + drive_ns;
   ASSERT_TRUE(r.runUntil([&] { return r.t_ns >= t_end && r.probe.maps >= 2; }, 40s))
       << r.probe.maps << " maps\n"
       << r.node->output();
   r.probe.spinUntil([] { return false; }, 200ms);
+}
+
+// A mapped occupied cell within 1 cell of (x, y) on the last /map.
+bool mappedNear(const Probe& probe, double x, double y) {
+  const Pose& o = probe.map_origin;
+  const int ci = static_cast<int>(std::floor((x - o.x) / 0.05));
+  const int cj = static_cast<int>(std::floor((y - o.y) / 0.05));
+  for (int dj = -1; dj <= 1; ++dj) {
+    for (int di = -1; di <= 1; ++di) {
+      const int i = ci + di, j = cj + dj;
+      if (i < 0 || j < 0 || i >= static_cast<int>(probe.map_width) ||
+          j >= static_cast<int>(probe.map_height))
+        continue;
+      if (probe.map_data[static_cast<std::size_t>(j) * probe.map_width + i] == 100) return true;
+    }
+  }
+  return false;
+}
+
+TEST(MappingNode, SlamBuildsTheRoomAndPublishesMapToOdom) {
+  Rig r;
+  runSlam(r, 4'000'000'000);
+  if (HasFatalFailure()) return;
   EXPECT_EQ(r.probe.map_frame, "map");
   EXPECT_FLOAT_EQ(r.probe.map_resolution, 0.05F);
   // Every 5th cell of the inner wall faces the robot saw (south, north, east): a mapped
   // occupied cell within 1 cell.
-  const auto mapped = [&](double x, double y) {
-    const Pose& o = r.probe.map_origin;
-    const int ci = static_cast<int>(std::floor((x - o.x) / 0.05));
-    const int cj = static_cast<int>(std::floor((y - o.y) / 0.05));
-    for (int dj = -1; dj <= 1; ++dj) {
-      for (int di = -1; di <= 1; ++di) {
-        const int i = ci + di, j = cj + dj;
-        if (i < 0 || j < 0 || i >= static_cast<int>(r.probe.map_width) ||
-            j >= static_cast<int>(r.probe.map_height))
-          continue;
-        if (r.probe.map_data[static_cast<std::size_t>(j) * r.probe.map_width + i] == 100)
-          return true;
-      }
-    }
-    return false;
-  };
+  const auto mapped = [&](double x, double y) { return mappedNear(r.probe, x, y); };
   int wall = 0, found = 0;
   for (double x = 1.6; x < 5.9; x += 0.25) {
     for (double y : {0.025, 3.975}) {
@@ -275,6 +329,73 @@ TEST(MappingNode, SlamBuildsTheRoomAndPublishesMapToOdom) {
   ASSERT_NE(s, nullptr);
   EXPECT_GT(s->counter("matched"), 10);
   EXPECT_EQ(s->counter("rejected"), 0);
+  // Nothing on /scan_points: /scan alone, and that is no warning.
+  const Status* pts = r.probe.status("input /scan_points");
+  ASSERT_NE(pts, nullptr);
+  EXPECT_EQ(pts->level, kOk);
+  EXPECT_NE(pts->message.find("/scan's bins alone"), std::string::npos) << pts->message;
+  EXPECT_EQ(pts->counter("scans_with_points"), 0);
+  g_motion_start_ns = 100'000'000'000;
+}
+
+TEST(MappingNode, SlamMapsTheReturnsOfScanPointsInTheLidarsBand) {
+  Rig r;
+  r.points = Rig::Points::kPaired;
+  runSlam(r, 3'000'000'000);
+  if (HasFatalFailure()) return;
+  // The wall behind the east wall, in the points only: mapped. The depth and floor returns
+  // beside it, out of the default band (0.15-0.25 m): not.
+  int hidden = 0, depth = 0, floor = 0, samples = 0;
+  for (double y = 0.5; y < 3.55; y += 0.25) {
+    ++samples;
+    hidden += mappedNear(r.probe, Rig::kHiddenWallX, y) ? 1 : 0;
+    depth += mappedNear(r.probe, Rig::kDepthWallX, y) ? 1 : 0;
+    floor += mappedNear(r.probe, Rig::kFloorWallX, y) ? 1 : 0;
+  }
+  EXPECT_GE(hidden, samples * 9 / 10) << hidden << " of " << samples << " hidden wall points";
+  EXPECT_EQ(depth, 0) << "depth returns (z 0.6 m) mapped";
+  EXPECT_EQ(floor, 0) << "floor returns (z 0.05 m) mapped";
+  // The room is still mapped and the pose right.
+  EXPECT_TRUE(mappedNear(r.probe, 3.0, 3.975));
+  EXPECT_TRUE(mappedNear(r.probe, 3.0, 0.025));
+  ASSERT_FALSE(r.probe.map_to_odom.empty());
+  const StampedPose mo = r.probe.map_to_odom.back();
+  EXPECT_LT(distance(mo.pose, kMapToOdom), 0.08);
+  EXPECT_LT(std::abs(wrap(mo.pose.yaw - kMapToOdom.yaw)), 0.03);
+
+  const Status* pts = r.probe.status("input /scan_points");
+  ASSERT_NE(pts, nullptr);
+  EXPECT_EQ(pts->level, kOk) << pts->message;
+  const long long with = pts->counter("scans_with_points");
+  EXPECT_GE(with, 20);
+  // Only scans before the first cloud arrived may go alone.
+  EXPECT_LE(pts->counter("scans_without_points"), 3) << with << " with";
+  EXPECT_GT(pts->counter("points_out_of_band"), 0);
+  EXPECT_GT(pts->counter("points_in_band"), 0);
+  EXPECT_GE(pts->counter("points_non_finite"), with);
+  EXPECT_EQ(pts->counter("dropped_malformed"), 0);
+  EXPECT_EQ(r.probe.counter("slam", "rejected"), 0);
+
+  // Clouds that never pair with their scan (another stamp): the scans go alone, and the status
+  // says so while it lasts; the node keeps mapping.
+  r.points = Rig::Points::kOtherStamp;
+  const long long without_before = pts->counter("scans_without_points");
+  const long long slam_scans = r.probe.counter("slam", "scans");
+  ASSERT_TRUE(r.runUntil(
+      [&] {
+        const Status* s = r.probe.status("input /scan_points");
+        return s != nullptr && s->level == kWarn &&
+               s->counter("scans_without_points") >= without_before + 10;
+      },
+      30s))
+      << r.node->output();
+  const Status* warn = r.probe.status("input /scan_points");
+  ASSERT_NE(warn, nullptr);
+  EXPECT_NE(warn->message.find("scans without their points"), std::string::npos) << warn->message;
+  // The diagnostics seen before the switch may be a period old: a few paired scans after them.
+  EXPECT_LE(warn->counter("scans_with_points"), with + 15);
+  EXPECT_GT(r.probe.counter("slam", "scans"), slam_scans + 5);
+  EXPECT_FALSE(r.node->wait(0ms).has_value()) << r.node->output();
   g_motion_start_ns = 100'000'000'000;
 }
 

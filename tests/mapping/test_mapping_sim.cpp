@@ -1,7 +1,8 @@
 // amr_mapping in localization mode on cim_lab beside amr_simulator (cameras off, noise on),
 // amr_robot_state_publisher and amr_scan_fusion, all on sim time: it publishes map -> odom from
 // its (deliberately wrong) parameter pose; after /initialpose near the true pose and a short
-// drive, `amr topic echo /amcl_pose --once` is within 0.2 m of /sim/ground_truth.
+// drive, `amr topic echo /amcl_pose --once` is within 0.2 m of /sim/ground_truth. In slam mode
+// beside the same graph, the scans go to SLAM with their /scan_points cloud (paired by stamp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -109,6 +110,44 @@ TEST(MappingSim, LocalizesOnCimLabAfterInitialPose) {
   const std::size_t tf_before = probe.map_to_odom.size();
   ASSERT_TRUE(probe.spinUntil([&] { return probe.map_to_odom.size() > tf_before + 3; }, 10s))
       << output();
+}
+
+TEST(MappingSim, SlamPairsEachScanWithItsScanPointsCloud) {
+  Probe probe;  // first: it chooses the domain the children inherit
+  ChildProcess sim(bin("amr_simulator"),
+                   {"--name", "simulator", "--params-file", source("config/params/sim.yaml"),
+                    "--param", "camera.enabled:=false", "--rate", "2"});
+  ChildProcess rsp(
+      bin("amr_robot_state_publisher"),
+      {"--name", "robot_state_publisher", "--params-file", source("config/params/sim.yaml")});
+  ChildProcess fusion(
+      bin("amr_scan_fusion"),
+      {"--name", "scan_fusion", "--params-file", source("config/params/scan_fusion.yaml"),
+       "--param", "use_sim_time:=true", "--param", "depth_topics:=[]", "--param",
+       "camera_info_topics:=[]", "--param", "camera_frames:=[]"});
+  ChildProcess mapping(bin("amr_mapping"),
+                       {"--name", "mapping", "--params-file", source("config/params/mapping.yaml"),
+                        "--param", "use_sim_time:=true", "--param", "diagnostics_period_s:=0.5"});
+  const auto output = [&] {
+    return "--- simulator\n" + sim.output() + "--- scan_fusion\n" + fusion.output() +
+           "--- mapping\n" + mapping.output();
+  };
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return probe.counter("input /scan_points", "scans_with_points") >= 20; }, 40s))
+      << output();
+  const Status* pts = probe.status("input /scan_points");
+  ASSERT_NE(pts, nullptr);
+  const long long with = pts->counter("scans_with_points");
+  const long long without = pts->counter("scans_without_points");
+  std::printf("scans with their cloud %lld, without %lld\n", with, without);
+  EXPECT_EQ(pts->level, 0) << pts->message;
+  // Only scans before the first cloud may go alone.
+  EXPECT_LE(without, 3);
+  EXPECT_EQ(pts->counter("dropped_malformed"), 0);
+  EXPECT_EQ(pts->counter("dropped_not_base_frame"), 0);
+  EXPECT_GT(pts->counter("points_in_band"), 0);
+  EXPECT_GT(probe.counter("slam", "scans"), 0);
+  EXPECT_GT(probe.maps, 0U);
 }
 
 }  // namespace
