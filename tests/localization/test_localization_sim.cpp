@@ -309,7 +309,8 @@ TEST(LocalizationSim, OfficeRecoversFromAKidnapWithin20s) {
 // What a run from a uniform belief did: when the error fell below 0.3 m for good, when the
 // reported spread (std, see Sample) first fell below 0.3 m with the error staying below 0.3 m
 // from then on, and how many updates were overconfident: wrong by more than 0.3 m with a
-// reported std below a third of the error (honest: a wrong estimate says it may be wrong).
+// reported std below a third of the error and below 1 m (honest: a wrong estimate says that it
+// may be wrong, by about as much, or by metres).
 struct GlobalRun {
   double converged_s = -1.0;
   double confident_s = -1.0;
@@ -324,7 +325,7 @@ GlobalRun summarize(const std::vector<Sample>& samples, double t0_s) {
     if (g.converged_s >= 0.0 && s.error_m >= 0.3) g.converged_s = -1.0;  // must stay converged
     if (g.confident_s < 0.0 && s.error_m < 0.3 && s.std_m < 0.3) g.confident_s = s.t_s - t0_s;
     if (s.error_m >= 0.3) g.confident_s = -1.0;
-    if (s.error_m > 0.3 && 3.0 * s.std_m < s.error_m) ++g.overconfident;
+    if (s.error_m > 0.3 && s.std_m < std::min(s.error_m / 3.0, 1.0)) ++g.overconfident;
     if (s.error_m <= 0.3) ++g.right;
     if (s.std_m >= 1.0) ++g.unsure;
   }
@@ -341,7 +342,7 @@ void printRun(const char* what, const std::vector<Sample>& samples, const Global
   std::printf(
       "  converged for good (error < 0.3 m) after %.1f s, and says so (std < 0.3 m) after "
       "%.1f s; end: error %.3f m, std %.3f m; of %zu updates %zu within 0.3 m, %zu with a "
-      "reported std >= 1 m, %zu overconfident (wrong by more than 3x the reported std)\n",
+      "reported std >= 1 m, %zu overconfident (wrong, std < min(error / 3, 1 m))\n",
       g.converged_s, g.confident_s, last.error_m, last.std_m, samples.size(), g.right, g.unsure,
       g.overconfident);
 }

@@ -490,7 +490,8 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
   // Global localization: while the particles are sparse, each stands for a region about as
   // wide as their spacing, so it is weighed with the likelihood smoothed over that region
   // (sigma grown by the spacing, spread / cbrt(N)): a particle 0.4 m from the true pose must
-  // not count as a refuted hypothesis. The quality (augmented MCL) keeps the nominal sigma.
+  // not count as a refuted hypothesis. The quality (augmented MCL) keeps the nominal sigma, so
+  // w_slow learns what a fit looks like, not a blurred one.
   if (spread_m <= params_.global_spread_m) global_ = false;  // concentrated once: over
   const double spacing_m = global_ ? params_.global_smoothing * spread_m /
                                          std::cbrt(static_cast<double>(particles_.size()))
@@ -628,8 +629,9 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
     exponent = lo;
     ess = weigh(exponent);
   }
-  // Global localization: no hypothesis (cluster) falls more than hypothesis_evidence_cap_nats
-  // behind the best one per scan; within a cluster the weights are the full posterior's.
+  // Hypotheses (clusters): during global localization none, otherwise the established one (the
+  // heaviest before this scan), falls more than hypothesis_evidence_cap_nats behind the best
+  // one per scan; within a cluster the weights are the full posterior's.
   bool evidence_capped = false;
   if (params_.hypothesis_evidence_cap_nats > 0.0) {
     std::vector<int> label;

@@ -4,7 +4,9 @@
 // omnidirectional (Mecanum) motion model, a likelihood-field sensor model from a distance
 // transform computed once per map, a KLD-adaptive particle count, low-variance resampling when
 // the effective sample size drops, and random-particle injection (augmented MCL) to recover from
-// a kidnap. Step API: predict() with each odometry pose, update() with each scan, then read
+// a kidnap, with guards against a confident wrong pick (per-scan evidence cap between
+// hypotheses; during global localization a smoothed likelihood and headings drawn from the
+// first scan). Step API: predict() with each odometry pose, update() with each scan, then read
 // estimate(). See docs/mapping.md "Localization".
 
 #include <array>
@@ -59,26 +61,33 @@ struct LocalizerParams {
   int max_beams = 60;        // beams used per update, evenly spaced over the valid ones
   double beam_weight = 0.5;  // (0, 1]
   // Information cap per scan while the belief is spread (position spread, sqrt of the trace of
-  // the x-y covariance, above ess_floor_min_spread_m: global localization, after a kidnap):
-  // when one scan would leave fewer than ess_floor_ratio * N effective particles, its exponent
-  // is lowered (bisection) until it leaves that many. Scans then cannot wipe out all but one of
-  // several hypotheses that the map does not tell apart (the mirrored corridor), which is how a
-  // filter ends up confident and wrong. A tracking cloud (spread below the limit) is not capped.
+  // the x-y covariance, above ess_floor_min_spread_m): when one scan would leave fewer than
+  // ess_floor_ratio * N effective particles, its exponent is lowered (bisection) until it leaves
+  // that many, and the cloud is resampled. Off by default: the hypothesis cap below keeps
+  // mirrored hypotheses without starving a kidnap recovery, which this floor did.
   double ess_floor_ratio = 0.0;         // [0, 1); 0 (default) turns it off
   double ess_floor_min_spread_m = 1.0;  // >= 0
-  // Global localization (the default guard against a confident wrong pick), from setUniform()
-  // until the cloud's position spread first falls to global_spread_m: the particles are grouped
-  // into hypotheses (the estimate's clusters), and one scan may make a hypothesis at most
-  // hypothesis_evidence_cap_nats less likely relative to the best one (a cluster that loses
-  // more keeps best - cap; within a cluster the weights stay the full posterior's). Successive
-  // scans from nearly the same pose see the same map errors, so their Bayes factors between
-  // distant hypotheses are not independent; capped, a hypothesis must lose scan after scan to
-  // go. Tracking and kidnap recovery (after setInitialPose(), or once the cloud concentrated)
-  // are not affected.
-  double hypothesis_evidence_cap_nats = 0.5;  // >= 0; 0 turns it off
-  double global_spread_m = 1.0;               // >= 0
-  double global_smoothing = 1.0;              // >= 0; 0 turns it off
-  int global_yaw_samples = 36;                // >= 0; 0 or 1 turns it off
+  // Hypotheses: the particles grouped as for the estimate (clusters). One scan may leave a
+  // hypothesis at most hypothesis_evidence_cap_nats behind the best one (a cluster that loses
+  // more is put back at best - cap; within a cluster the weights stay the full posterior's).
+  // Scans from nearly the same pose share the same map errors, so their Bayes factors between
+  // distant hypotheses are not independent: a hypothesis must lose scan after scan to go.
+  // During global localization every hypothesis is kept so; otherwise only the established one
+  // (the heaviest before the scan), so a few random particles that one scan spoilt by an
+  // unmapped obstacle happens to favour cannot take the estimate, while after a kidnap the
+  // right newcomer takes over in about log(N) / cap scans. 0 turns it off.
+  double hypothesis_evidence_cap_nats = 0.5;  // >= 0
+  // Global localization runs from setUniform() until the cloud's position spread first falls
+  // to global_spread_m. Meanwhile the particles are sparse and each stands for the region
+  // around it, so the likelihood is smoothed over it: sigma_hit grows to
+  // hypot(sigma_hit, global_smoothing * spread / cbrt(N)) (a particle 0.4 m from the true pose
+  // is not a refuted hypothesis). And the first scan draws every particle's heading: of
+  // global_yaw_samples headings one in proportion to its likelihood, the weight corrected to
+  // the mean over them (exact importance sampling), so that a uniform cloud has particles near
+  // the true pose with about the true heading rather than by luck.
+  double global_spread_m = 0.3;   // >= 0
+  double global_smoothing = 1.0;  // >= 0; 0 turns it off
+  int global_yaw_samples = 36;    // >= 0; 0 or 1 turns it off
 
   // Update gating: a scan is used only once the odometry moved this much since the last used
   // scan (AMCL's update_min_d / update_min_a), so a standing robot does not collapse its cloud
@@ -100,10 +109,12 @@ struct LocalizerParams {
   // resample_ess_ratio * N, or when random particles are due.
   double resample_ess_ratio = 0.5;  // (0, 1]
 
-  // Augmented MCL: w_slow and w_fast track the mean measurement quality (geometric mean of the
-  // beam likelihoods, so it does not depend on the number of beams) with these rates;
-  // max(0, 1 - w_fast / w_slow) of the resampled particles are drawn uniformly over the free
-  // space. 0 < alpha_slow << alpha_fast <= 1; alpha_slow = alpha_fast = 0 turns it off.
+  // Augmented MCL: w_slow and w_fast track the measurement quality with these rates: the mean,
+  // under the particles' new weights, of each particle's geometric-mean beam likelihood (so it
+  // does not depend on the number of beams); both bias-corrected exponential averages (their
+  // first values are plain means). max(0, 1 - w_fast / w_slow) of the resampled particles are
+  // drawn uniformly over the free space. 0 < alpha_slow << alpha_fast <= 1;
+  // alpha_slow = alpha_fast = 0 turns it off.
   double alpha_slow = 0.001;
   double alpha_fast = 0.1;
   // Injection below this fraction is ignored (steady-state jitter of w_fast).
@@ -150,7 +161,7 @@ struct UpdateReport {
   std::size_t beams_used = 0;
   double ess_before = 0.0;       // effective sample size after weighting
   double exponent = 0.0;         // the beam exponent used (beam_weight, or lower: ess_floor_ratio)
-  bool evidence_capped = false;  // global localization: a hypothesis kept at the cap
+  bool evidence_capped = false;  // a hypothesis was kept at hypothesis_evidence_cap_nats
   bool resampled = false;
   double injection_ratio = 0.0;  // share of random particles drawn at this resampling
   std::size_t particles = 0;     // after the update
