@@ -192,9 +192,13 @@ TEST(MappingNode, LocalizationServesTheMapAndTracksTheTruePose) {
   // Post-dated by transform_tolerance_s (0.5 s) after the scan it came from.
   EXPECT_GE(mo.stamp_ns, r.t_ns - 500'000'000);
   EXPECT_LE(mo.stamp_ns, r.t_ns + 500'000'000);
+  // Between filter updates (gating) map -> odom is resent for scans without a pose: any of them
+  // may be the last, so look for one that came with a pose.
   bool post_dated = false;
-  for (const auto& p : r.probe.poses)
-    post_dated = post_dated || p.stamp_ns + 500'000'000 == mo.stamp_ns;
+  for (const auto& p : r.probe.poses) {
+    for (const auto& t : r.probe.map_to_odom)
+      post_dated = post_dated || p.stamp_ns + 500'000'000 == t.stamp_ns;
+  }
   EXPECT_TRUE(post_dated) << "map -> odom is stamped scan + 0.5 s";
 }
 
