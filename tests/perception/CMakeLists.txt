@@ -5,3 +5,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
 amr_add_test(test_perception
   SOURCES test_perception_unit.cpp
   DEPS amr::amr_perception opencv_core opencv_imgproc)
+amr_add_test(test_perception_sim
+  SOURCES test_perception_sim.cpp perception_harness.cpp
+  DEPS amr::amr_perception amr::amr_fusion amr::amr_harness amr::amr_robot_model opencv_core
+       opencv_imgcodecs opencv_imgproc
+  TIMEOUT 300)

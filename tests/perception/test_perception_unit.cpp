@@ -29,7 +29,6 @@ using amr::perception::Detection;
 using amr::perception::FrameStatus;
 using amr::perception::ObstacleTracker;
 using amr::perception::ObstacleTrackerParams;
-using amr::perception::TrackerParams;
 using amr::perception::TrackFilter;
 using amr::perception::TrackFilterParams;
 

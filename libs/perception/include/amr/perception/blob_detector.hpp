@@ -35,7 +35,9 @@ struct BlobParams {
   bool filter_by_convexity = false;  // area / convex hull area
   double min_convexity = 0.5;
   double max_convexity = 1.0;
-  bool filter_by_inertia = true;  // minor / major axis of inertia (disc 1, line 0)
+  // Minor / major axis of inertia (disc 1, line 0). Off by default: a lidar sees a box's face
+  // head-on as a line of cells (ratio ~0.05 after the dilation).
+  bool filter_by_inertia = false;
   double min_inertia_ratio = 0.05;
   double max_inertia_ratio = 1.0;
   double min_distance_between_blobs_m = 0.1;  // m: closer centres are one blob
