@@ -4,6 +4,7 @@ amr_add_library(amr_tf_ros
   SOURCES
     src/conversions.cpp
     src/message_filter.cpp
+    src/point_cloud.cpp
     src/transform_broadcaster.cpp
     src/transform_listener.cpp
   PUBLIC_DEPS amr::amr_tf amr::amr_runtime

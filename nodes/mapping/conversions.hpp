@@ -21,6 +21,7 @@
 #include "amr/msg/types.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/tf_ros/conversions.hpp"
+#include "amr/tf_ros/point_cloud.hpp"
 
 namespace amr::mapping {
 
@@ -70,82 +71,11 @@ inline void scanPoints(const geometry::LaserScanData& scan, const geometry::Tran
   }
 }
 
-enum class CloudStatus {
-  kOk,
-  kNoXyz,      // no float32 x, y, z fields inside the point
-  kBigEndian,  // the floats are not in this host's (little-endian) order
-  kBadSize,    // point_step 0, row_step < width * point_step, or fewer bytes than height rows
-};
-
-inline std::string_view toString(CloudStatus s) {
-  switch (s) {
-    case CloudStatus::kOk:
-      return "ok";
-    case CloudStatus::kNoXyz:
-      return "no_xyz_float32";
-    case CloudStatus::kBigEndian:
-      return "big_endian";
-    case CloudStatus::kBadSize:
-      return "bad_size";
-  }
-  return "unknown";
-}
-
-/// The returns of a sensor_msgs/PointCloud2 (/scan_points) in its own frame (the DDS sample is
-/// a loan, so they are copied).
-struct Cloud {
-  std::string frame_id;
-  std::int64_t stamp_ns = 0;
-  std::vector<Eigen::Vector3f> points;  // finite only
-  std::uint64_t non_finite = 0;         // points left out: a NaN or inf coordinate
-};
-
-/// x, y, z float32 (any offsets, any point_step, any row_step) of every point; non-finite
-/// points are left out and counted in out.non_finite. A refused cloud leaves out.points empty.
-inline CloudStatus fromMsg(const msg::PointCloud2& m, Cloud& out) {
-  out.frame_id = std::string(dds::view(m.header.frame_id));
-  out.stamp_ns = toNanoseconds(m.header.stamp);
-  out.points.clear();
-  out.non_finite = 0;
-  if (m.is_bigendian) return CloudStatus::kBigEndian;
-  std::uint32_t offset[3] = {0, 0, 0};
-  bool found[3] = {false, false, false};
-  constexpr std::string_view kNames[3] = {"x", "y", "z"};
-  for (const auto& f : dds::view(m.fields)) {
-    for (int k = 0; k < 3; ++k) {
-      if (dds::view(f.name) != kNames[k]) continue;
-      if (f.datatype != msg::PointFieldConstants::FLOAT32 || f.count < 1)
-        return CloudStatus::kNoXyz;
-      offset[k] = f.offset;
-      found[k] = true;
-    }
-  }
-  if (!found[0] || !found[1] || !found[2]) return CloudStatus::kNoXyz;
-  for (const std::uint32_t o : offset) {
-    if (static_cast<std::uint64_t>(o) + sizeof(float) > m.point_step) return CloudStatus::kNoXyz;
-  }
-  const auto data = dds::view(m.data);
-  if (m.point_step == 0 ||
-      static_cast<std::uint64_t>(m.row_step) < static_cast<std::uint64_t>(m.width) * m.point_step ||
-      static_cast<std::uint64_t>(data.size()) < static_cast<std::uint64_t>(m.row_step) * m.height)
-    return CloudStatus::kBadSize;
-  out.points.reserve(static_cast<std::size_t>(m.width) * m.height);
-  for (std::size_t row = 0; row < m.height; ++row) {
-    const std::uint8_t* base = data.data() + row * m.row_step;
-    for (std::size_t i = 0; i < m.width; ++i) {
-      const std::uint8_t* point = base + i * m.point_step;
-      float v[3];
-      for (int k = 0; k < 3; ++k)
-        std::memcpy(&v[k], point + offset[k], sizeof(float));
-      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
-        ++out.non_finite;
-        continue;
-      }
-      out.points.emplace_back(v[0], v[1], v[2]);
-    }
-  }
-  return CloudStatus::kOk;
-}
+// /scan_points: the one PointCloud2 parser (amr/tf_ros/point_cloud.hpp).
+using tf_ros::Cloud;
+using tf_ros::CloudStatus;
+using tf_ros::fromMsg;
+using tf_ros::toString;
 
 /// x and y of the points whose z is within [min_z_m, max_z_m] (the lidars' plane); returns how
 /// many were outside.
