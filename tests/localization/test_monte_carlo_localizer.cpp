@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include "amr/geometry/angles.hpp"
@@ -95,7 +97,10 @@ TEST(MonteCarloLocalizer, ParametersAndInputsAreChecked) {
   bad.min_particles = 10;
   bad.max_particles = 5;
   bad.kld_z = 1.5;
-  EXPECT_GE(bad.validate().size(), 3U);
+  bad.hypothesis_evidence_cap_nats = -1.0;
+  bad.global_yaw_samples = -1;
+  bad.global_spread_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_GE(bad.validate().size(), 6U);
   EXPECT_THROW(MonteCarloLocalizer{bad}, std::invalid_argument);
   EXPECT_TRUE(LocalizerParams{}.validate().empty());
 
@@ -165,6 +170,43 @@ TEST(MonteCarloLocalizer, GlobalLocalizationInAnAsymmetricRoomAndKldShrinks) {
   std::printf("uniform %zu particles -> %zu after converging\n", n0, loc.particles().size());
   EXPECT_LT(loc.particles().size(), n0 / 4);
   EXPECT_GE(loc.particles().size(), static_cast<std::size_t>(p.min_particles));
+}
+
+// The first scan after setUniform() draws each particle's heading from the scan: afterwards
+// many distinct particles sit near the true pose with about the true heading, not copies of
+// the few that a uniform heading put there by chance (global_yaw_samples 0).
+TEST(MonteCarloLocalizer, FirstScanAfterSetUniformDrawsHeadings) {
+  const auto g = room();
+  const Pose2 truth{1.0, 2.5, 0.7};
+  auto distinctNearTruth = [&](int yaw_samples, std::uint64_t seed) {
+    LocalizerParams p;
+    p.seed = seed;
+    p.global_yaw_samples = yaw_samples;
+    MonteCarloLocalizer loc(p);
+    EXPECT_EQ(loc.setMap(g), Status::kOk);
+    EXPECT_EQ(loc.setUniform(), Status::kOk);
+    EXPECT_EQ(loc.predict({}, 0), Status::kOk);
+    EXPECT_EQ(loc.update(scanAt(g, truth), 1), Status::kOk);
+    std::set<std::tuple<double, double, double>> distinct;
+    for (const auto& q : loc.particles()) {
+      if (std::hypot(q.pose.x - truth.x, q.pose.y - truth.y) < 0.3 &&
+          std::abs(amr::geometry::angleDifference(q.pose.yaw, truth.yaw)) < 0.2)
+        distinct.insert({q.pose.x, q.pose.y, q.pose.yaw});
+    }
+    return distinct.size();
+  };
+  std::size_t drawn = 0;  // over three seeds
+  std::size_t uniform = 0;
+  for (const std::uint64_t seed : {5U, 6U, 7U}) {
+    drawn += distinctNearTruth(36, seed);
+    uniform += distinctNearTruth(0, seed);
+  }
+  std::printf(
+      "distinct particles within 0.3 m / 0.2 rad of the truth after the first scan, "
+      "three seeds: %zu with headings drawn, %zu without\n",
+      drawn, uniform);
+  EXPECT_GE(drawn, 30U);
+  EXPECT_GE(drawn, 4 * uniform);
 }
 
 }  // namespace
