@@ -221,7 +221,7 @@ void declareLocalization(params::Group g, localization::LocalizerParams& l, std:
              .max = 1.0});
   g.declare("ess_floor_ratio", l.ess_floor_ratio,
             {.description = "while the cloud is spread, one scan leaves at least this share of "
-                            "effective particles (0: off; 0.5 for a global start)",
+                            "effective particles (0: off; the hypothesis cap does this job)",
              .min = 0.0,
              .max = 0.99});
   g.declare("ess_floor_min_spread_m", l.ess_floor_min_spread_m,
@@ -229,6 +229,28 @@ void declareLocalization(params::Group g, localization::LocalizerParams& l, std:
              .unit = "m",
              .min = 0.0,
              .max = 1000.0});
+  g.declare("hypothesis_evidence_cap_nats", l.hypothesis_evidence_cap_nats,
+            {.description = "one scan leaves a hypothesis (cluster) at most this far behind the "
+                            "best one (0: off)",
+             .unit = "nats",
+             .min = 0.0,
+             .max = 1000.0});
+  g.declare("global_spread_m", l.global_spread_m,
+            {.description = "global localization lasts until the cloud's position spread first "
+                            "falls to this",
+             .unit = "m",
+             .min = 0.0,
+             .max = 1000.0});
+  g.declare("global_smoothing", l.global_smoothing,
+            {.description = "global localization: likelihood smoothed over this many particle "
+                            "spacings (0: off)",
+             .min = 0.0,
+             .max = 100.0});
+  g.declare("global_yaw_samples", l.global_yaw_samples,
+            {.description = "global localization: headings scored per particle at the first "
+                            "scan (0 or 1: off)",
+             .min = 0.0,
+             .max = 3600.0});
   g.declare("update_min_distance_m", l.update_min_distance_m,
             {.description = "a scan is used once the odometry moved this far (AMCL update_min_d)",
              .unit = "m",
