@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The demo: the simulated Scout mini in the corridor_static scenario (config/launch/demo.yaml:
-# simulator, robot_state_publisher, odom_fusion, scan_fusion, mapping, scan_monitor), inspected with the
+# simulator, robot_state_publisher, odom_fusion, scan_fusion, mapping, global and local
+# costmaps, scan_monitor), inspected with the
 # CLI.
 # Navigation nodes do not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic
 # pub, 0.3 m/s straight ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
@@ -15,12 +16,13 @@ cd "$(dirname "$(readlink -f "$0")")/.."
 log=$(mktemp /tmp/amr_demo_XXXXXX.log)
 hz_log=$(mktemp /tmp/amr_demo_hz_XXXXXX.log)
 fused_hz_log=$(mktemp /tmp/amr_demo_hz_scan_XXXXXX.log)
+costmap_hz_log=$(mktemp /tmp/amr_demo_hz_costmap_XXXXXX.log)
 "$BIN/amr" launch config/launch/demo.yaml > >(tee "$log") 2>&1 &
 launch_pid=$!
 cleanup() {
   kill -TERM $launch_pid 2>/dev/null || true
   wait $launch_pid 2>/dev/null || true
-  rm -f "$log" "$hz_log" "$fused_hz_log"
+  rm -f "$log" "$hz_log" "$fused_hz_log" "$costmap_hz_log"
 }
 trap cleanup EXIT INT TERM
 start_s=$SECONDS
@@ -40,6 +42,8 @@ echo "=== amr topic hz /scan_front (3 s)"
 "$BIN/amr" topic hz /scan_front --duration 3 | tee "$hz_log" || true
 echo "=== amr topic hz /scan (3 s): both lidars and depth cameras fused (amr_scan_fusion)"
 "$BIN/amr" topic hz /scan --duration 3 | tee "$fused_hz_log" || true
+echo "=== amr topic hz /local_costmap/costmap (3 s): the 6 m rolling window (amr_costmap)"
+"$BIN/amr" topic hz /local_costmap/costmap --duration 3 | tee "$costmap_hz_log" || true
 echo "=== amr topic echo /diagnostics --once"
 "$BIN/amr" topic echo /diagnostics --once --timeout 5 || true
 echo "=== amr topic echo /tf_static --once --no-arr"
@@ -67,11 +71,13 @@ kill -TERM $launch_pid 2>/dev/null || true
 wait $launch_pid 2>/dev/null || true
 scan_rate=$(awk '/average rate/ {r=$3} END {print r}' "$hz_log")
 fused_rate=$(awk '/average rate/ {r=$3} END {print r}' "$fused_hz_log")
+costmap_rate=$(awk '/average rate/ {r=$3} END {print r}' "$costmap_hz_log")
 collisions=$(grep -c "collision with" "$log" || true)
 echo "=== summary after $((SECONDS - start_s)) s"
 echo "  scenario:            corridor_static (config/scenarios/corridor_static.yaml)"
 echo "  /scan_front rate:    ${scan_rate:-none} Hz (amr topic hz; configured 7 Hz)"
 echo "  /scan rate (fused):  ${fused_rate:-none} Hz (one per completed revolution of either lidar)"
+echo "  local costmap rate:  ${costmap_rate:-none} Hz (amr_costmap, one update per /scan_points)"
 echo "  robot (true pose):   ${start_pose:-?} m before the drive, ${end_pose:-?} m after"
 echo "  /odom after drive:   ${odom_pose:-?} m (encoder odometry, starts at (0, 0))"
 echo "  /odometry/filtered:  ${fused_pose:-?} m (wheels + IMU, amr_odom_fusion; owns odom tf)"

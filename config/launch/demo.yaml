@@ -1,8 +1,9 @@
 # The demo graph: the simulated robot in the corridor_static scenario (thesis 5.4.1), its
 # transforms, the odometry fusion (it owns odom -> base_footprint: the simulator's is off in
 # ../params/demo.yaml), the scan fusion (both lidars and depth cameras into /scan), the
-# localization in the cim_lab map (amr_mapping: /map, /amcl_pose, map -> odom), and a monitor
-# that reports the front lidar on /diagnostics. All on sim time.
+# localization in the cim_lab map (amr_mapping: /map, /amcl_pose, map -> odom), the global and
+# local costmaps (amr_costmap), and a monitor that reports the front lidar on /diagnostics. All
+# on sim time.
 nodes:
   - executable: amr_simulator
     name: simulator
@@ -29,6 +30,16 @@ nodes:
       mode: localization
       map_yaml: config/maps/cim_lab.yaml
       initial_pose: {mode: pose, x_m: 1.0, y_m: 0.0, yaw_rad: 0.0}  # corridor_static's start
+  - executable: amr_costmap
+    name: global_costmap
+    params_file: ../params/global_costmap.yaml
+    parameters:
+      use_sim_time: true
+  - executable: amr_costmap
+    name: local_costmap
+    params_file: ../params/local_costmap.yaml
+    parameters:
+      use_sim_time: true
   - executable: amr_scan_monitor
     name: scan_monitor
     params_file: ../params/demo.yaml

@@ -1,7 +1,7 @@
 # amr_costmap, local instance (docs/perception.md, The amr_costmap node): a 6 m x 6 m rolling
 # window at 0.05 m centred on the robot, aligned with the odom axes, updated with every
 # /scan_points (scan rate). Obstacle and inflation layers only. Publishes /local_costmap/costmap
-# (latched; the window moves with the robot, so nearly every update is a whole costmap) and
+# (latched; a whole window at every change, as Nav2's local costmap) and
 # /local_costmap/costmap_updates. Units are in the names; every key: docs/parameters.md.
 local_costmap:
   ros__parameters:
@@ -9,6 +9,7 @@ local_costmap:
     global_frame: odom
     robot_base_frame: base_footprint
     rolling_window: true
+    always_send_full_costmap: true  # as Nav2's local costmap: consumers read whole windows
     width_m: 6.0
     height_m: 6.0
     resolution_m: 0.05
