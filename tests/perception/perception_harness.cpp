@@ -100,7 +100,8 @@ void PerceptionStage::onStep(const harness::StepOutput& step, harness::Harness& 
     f.truth.push_back({o.name,
                        {p.x, p.y},
                        {c * st.velocity_mps.x() - s * st.velocity_mps.y(),
-                        s * st.velocity_mps.x() + c * st.velocity_mps.y()}});
+                        s * st.velocity_mps.x() + c * st.velocity_mps.y()},
+                       {st.pose.x, st.pose.y}});
   }
   frames.push_back(std::move(f));
   if (take_snapshot) {

@@ -30,6 +30,7 @@ struct TruthObstacle {
   std::string name;
   Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d velocity_mps = Eigen::Vector2d::Zero();
+  Eigen::Vector2d map_position_m = Eigen::Vector2d::Zero();  // where it is in the map
 };
 
 struct Frame {

@@ -54,43 +54,58 @@ Twist2 hold(const Pose2& p, double vx_w, double y_ref) {
 }
 
 struct CaseResult {
-  std::size_t eval_frames = 0;
-  std::size_t visible_frames = 0;  // evaluable frames (1 s after a velocity change)
+  std::size_t eval_frames = 0;      // frames that count and had a track 1 s into tracking
+  std::size_t eligible_frames = 0;  // frames that count
   double rms_velocity = 0.0;
   double rms_position = 0.0;
   double max_position = 0.0;
   double first_confirmed_s = -1.0;
 };
 
-// Frames where the box is in the window: the nearest confirmed track within 0.5 m; its errors
-// once it is 1 s old and the box's velocity has been constant for 1 s.
-CaseResult evaluate(const std::vector<Frame>& frames, double t_end_s) {
+// A leg is a span of constant true velocity of the box. A frame of a leg counts when the box is
+// in the window (2.7 m of the robot on each axis), wholly between the corridor's walls (in a
+// door a jamb hides part of it; box_half_y_m: its half extent across), its velocity has been
+// constant for 1 s, and 1 s has passed since a confirmed track first lay within 0.5 m of the box in
+// this leg (or before it, if that track lasted into the leg). Of those frames, the nearest
+// confirmed track within 0.5 m that is itself at least 1 s past its confirmation is scored; a frame
+// without one is counted as not tracked (a track lost and found again starts its 1 s anew).
+CaseResult evaluate(const std::vector<Frame>& frames, double box_half_y_m) {
   CaseResult r;
   double sv = 0.0;
   double sp = 0.0;
-  std::int64_t last_change = 0;
-  Eigen::Vector2d last_v = Eigen::Vector2d::Zero();
-  std::map<std::uint64_t, std::int64_t> first_seen;
+  std::int64_t leg_start = frames.empty() ? 0 : frames.front().t_ns;
+  std::int64_t leg_tracked = -1;  // first confirmed track near the box in this leg
+  Eigen::Vector2d last_v(1e9, 1e9);
+  std::map<std::uint64_t, std::int64_t> confirmed_at;
   for (const Frame& f : frames) {
-    const double t_s = 1e-9 * static_cast<double>(f.t_ns);
     for (const auto& t : f.tracks)
-      first_seen.emplace(t.id, f.t_ns);
+      confirmed_at.emplace(t.id, f.t_ns);
     const auto& b = f.truth.front();
-    if ((b.velocity_mps - last_v).norm() > 0.05) last_change = f.t_ns;
+    if ((b.velocity_mps - last_v).norm() > 0.05) {
+      leg_start = f.t_ns;
+      leg_tracked = -1;
+    }
     last_v = b.velocity_mps;
     const Eigen::Vector2d rel = b.position_m - f.odom.translation();
-    if (std::abs(rel.x()) > 2.7 || std::abs(rel.y()) > 2.7 || t_s > t_end_s) continue;
+    const bool in_window = std::abs(rel.x()) <= 2.7 && std::abs(rel.y()) <= 2.7;
+    // The whole box between the corridor's walls (y -1 .. 1): in a door it is partly hidden.
+    const bool in_corridor = std::abs(b.map_position_m.y()) + box_half_y_m <= 1.0;
     const amr::perception::Track* best = nullptr;
     for (const auto& t : f.tracks)
       if ((t.position_m - b.position_m).norm() < 0.5 &&
           (best == nullptr ||
            (t.position_m - b.position_m).norm() < (best->position_m - b.position_m).norm()))
         best = &t;
-    if (best != nullptr && r.first_confirmed_s < 0.0) r.first_confirmed_s = t_s;
-    if (1e-9 * static_cast<double>(f.t_ns - last_change) < 1.0) continue;
-    ++r.visible_frames;
-    if (best == nullptr) continue;
-    if (1e-9 * static_cast<double>(f.t_ns - first_seen[best->id]) < 1.0) continue;
+    if (best != nullptr) {
+      if (r.first_confirmed_s < 0.0) r.first_confirmed_s = 1e-9 * static_cast<double>(f.t_ns);
+      if (leg_tracked < 0) leg_tracked = std::min(f.t_ns, confirmed_at[best->id]);
+    }
+    const auto s = [](std::int64_t ns) { return 1e-9 * static_cast<double>(ns); };
+    if (!in_window || !in_corridor || s(f.t_ns - leg_start) < 1.0 || leg_tracked < 0 ||
+        s(f.t_ns - leg_tracked) < 1.0)
+      continue;
+    ++r.eligible_frames;
+    if (best == nullptr || s(f.t_ns - confirmed_at[best->id]) < 1.0) continue;
     ++r.eval_frames;
     sv += (best->velocity_mps - b.velocity_mps).squaredNorm();
     const double ep = (best->position_m - b.position_m).norm();
@@ -104,20 +119,45 @@ CaseResult evaluate(const std::vector<Frame>& frames, double t_end_s) {
   return r;
 }
 
+void trace(const std::vector<Frame>& frames) {
+  for (const auto& f : frames) {
+    std::printf("t %.2f robot %.2f %.2f truth %.2f %.2f v %.2f %.2f |", 1e-9 * f.t_ns, f.odom.x,
+                f.odom.y, f.truth[0].position_m.x(), f.truth[0].position_m.y(),
+                f.truth[0].velocity_mps.x(), f.truth[0].velocity_mps.y());
+    for (const auto& t : f.tracks)
+      std::printf(" #%llu%s %.2f %.2f v %.2f %.2f", static_cast<unsigned long long>(t.id),
+                  t.moving ? "m" : "", t.position_m.x(), t.position_m.y(), t.velocity_mps.x(),
+                  t.velocity_mps.y());
+    std::printf("\n");
+  }
+}
+
+bool traceRequested(const std::string& what) {
+  const char* env = std::getenv("AMR_PERCEPTION_TRACE");
+  return env != nullptr && what == env;
+}
+
 struct AccuracyCase {
   std::string motion;  // across / along
   double speed_mps;
   bool driving;
 };
 
-// DISABLED_ until every case meets the bound: across at 1.0 m/s (the 1.4 s crossings leave
-// few frames after 1 s of tracking; the track is lost at the turns) and across at 0.5 m/s with
-// the robot driving do not yet (docs/perception.md, Moving obstacles). Run it with
-// --gtest_also_run_disabled_tests to print the table.
+// Across: the 2 m corridor alone gives a 1.0 m/s box 1.5 s in view, too short for 1 s of
+// tracking after confirmation. So the box walks one straight line from the S1 workshop through its
+// 1.5 m door (x 3 .. 4.5), across the corridor and through N1's door (x 4.5 .. 5.5) into N1:
+// (3.45, -2.6) -> (5.35, 2.4), 21 degrees off the corridor's normal, 5.35 m, seen from the
+// corridor over about 3 m of it. The robot stands at (6.2, 0), or drives to and fro between x 6.0
+// and 7.0 at 0.5 m/s. Along: the box comes along the corridor's north half towards the robot (on
+// the south half) and passes it; the robot stands at x 4 or drives east from x 2 at 0.5 m/s.
+// DISABLED_ until every case meets the bound: across at 1.0 m/s standing (RMS v 0.126: the
+// filter still carries the velocity it learnt while the box came out of the door, partly hidden
+// by a jamb) and along at 1.0 m/s standing (0.107) do not yet (docs/perception.md, Moving
+// obstacles). Run it with --gtest_also_run_disabled_tests to print the table.
 TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
   std::printf(
-      "moving box 0.5 x 0.5 m, local window 6 m, lidars merged; errors after 1 s of tracking "
-      "(and 1 s after each change of the box's velocity)\n"
+      "moving box 0.5 x 0.5 m, local window 6 m, lidars merged; errors 1 s after a track's "
+      "confirmation (and 1 s after the box's last change of velocity)\n"
       "  %-7s %-5s %-9s %7s %9s %11s %9s %9s\n",
       "motion", "m/s", "robot", "frames", "tracked", "confirm s", "RMS v", "RMS pos");
   const std::vector<AccuracyCase> cases = {
@@ -129,20 +169,20 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
   for (const auto& k : cases) {
     const bool across = k.motion == "across";
     char body[1024];
-    // Across: the box crosses the corridor at x = 5.8 and back at x = 6.4 (y -0.7 .. 0.7), a
-    // loop in front of the robot (each crossing over cells it did not just cover: an object that
-    // sweeps the same cells again and again becomes background). Along: it comes along the
-    // corridor's north half towards the robot (on the south half) and passes it.
-    const double start_x = across ? (k.driving ? 3.8 : 4.0) : (k.driving ? 2.0 : 4.0);
+    const double start_x = across ? (k.driving ? 6.0 : 6.2) : (k.driving ? 2.0 : 4.0);
     const double start_y = across ? 0.0 : -0.5;
+    double duration = 7.0;
     if (across) {
+      const Eigen::Vector2d a(3.45, -2.6);
+      const Eigen::Vector2d b(5.35, 2.4);
+      duration = (b - a).norm() / k.speed_mps;  // one pass, to the far end
       std::snprintf(body, sizeof body,
                     "seed: 5\nstart: {x: %.2f, y: %.2f, yaw: 0.0}\nobstacles:\n  - name: box\n"
                     "    shape: {type: box, size_x_m: 0.5, size_y_m: 0.5, height_m: 0.5}\n"
-                    "    pose: {x: 5.8, y: -0.7}\n    motion:\n      type: waypoints\n"
-                    "      waypoints: [[5.8, -0.7], [5.8, 0.7], [6.4, 0.7], [6.4, -0.7]]\n"
-                    "      speed_mps: %.2f\n",
-                    start_x, start_y, k.speed_mps);
+                    "    pose: {x: %.2f, y: %.2f}\n    motion:\n      type: waypoints\n"
+                    "      waypoints: [[%.2f, %.2f], [%.2f, %.2f]]\n"
+                    "      ping_pong: true\n      speed_mps: %.2f\n",
+                    start_x, start_y, a.x(), a.y(), a.x(), a.y(), b.x(), b.y(), k.speed_mps);
     } else {
       const double bx = k.driving ? 5.5 : 6.8;
       std::snprintf(body, sizeof body,
@@ -155,15 +195,13 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
     Harness h(config(writeScenario("box_" + k.motion, body), 5));
     auto stage = std::make_shared<PerceptionStage>(h, trackerParams());
     h.addStage(stage);
-    const double duration = 7.0;
     if (k.driving) {
-      // Across: to and fro between x 3.8 and 4.8 (the box at 5.8 .. 6.4); along: east.
       auto dir = std::make_shared<double>(1.0);
       h.setCommandSource([dir, across, start_y](double, const Harness& hh) {
         const Pose2 p = hh.world().truth().pose;
         if (across) {
-          if (p.x > 4.8) *dir = -1.0;
-          if (p.x < 3.8) *dir = 1.0;
+          if (p.x > 7.0) *dir = -1.0;
+          if (p.x < 6.0) *dir = 1.0;
         }
         return hold(p, 0.5 * *dir, start_y);
       });
@@ -174,28 +212,24 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
       stage->take_snapshot = true;
       h.runFor(duration - 1.6);
     }
-    const CaseResult r = evaluate(stage->frames, duration);
-    if (std::getenv("AMR_PERCEPTION_TRACE") != nullptr &&
-        std::string(std::getenv("AMR_PERCEPTION_TRACE")) == k.motion + std::to_string(k.speed_mps))
-      for (const auto& f : stage->frames) {
-        std::printf("t %.2f truth %.2f %.2f v %.2f %.2f |", 1e-9 * f.t_ns,
-                    f.truth[0].position_m.x(), f.truth[0].position_m.y(),
-                    f.truth[0].velocity_mps.x(), f.truth[0].velocity_mps.y());
-        for (const auto& t : f.tracks)
-          std::printf(" #%llu %.2f %.2f v %.2f %.2f", static_cast<unsigned long long>(t.id),
-                      t.position_m.x(), t.position_m.y(), t.velocity_mps.x(), t.velocity_mps.y());
-        std::printf("\n");
-      }
+    // The box's half extent across the corridor: 21 degrees of yaw across, none along.
+    const double half_y = across ? 0.25 * (std::cos(0.364) + std::sin(0.364)) : 0.25;
+    const CaseResult r = evaluate(stage->frames, half_y);
+    if (traceRequested(k.motion + (k.driving ? "d" : "s") + std::to_string(k.speed_mps)))
+      trace(stage->frames);
     std::printf(
         "  %-7s %-5.1f %-9s %7zu %8.0f%% %11.2f %7.3f %9.3f (max %.3f)\n", k.motion.c_str(),
         k.speed_mps, k.driving ? "0.5 m/s" : "standing", r.eval_frames,
-        100.0 * static_cast<double>(r.eval_frames) / std::max<double>(1.0, r.visible_frames),
+        100.0 * static_cast<double>(r.eval_frames) / std::max<double>(1.0, r.eligible_frames),
         r.first_confirmed_s, r.rms_velocity, r.rms_position, r.max_position);
-    EXPECT_EQ(h.metrics()["collisions"], 0.0) << k.motion << " " << k.speed_mps;
-    EXPECT_GE(r.eval_frames, 8U) << k.motion << " " << k.speed_mps << " " << k.driving;
-    EXPECT_GE(static_cast<double>(r.eval_frames), 0.9 * static_cast<double>(r.visible_frames));
-    EXPECT_LE(r.rms_velocity, 0.10) << k.motion << " " << k.speed_mps << " " << k.driving;
-    EXPECT_LE(r.rms_position, 0.10) << k.motion << " " << k.speed_mps << " " << k.driving;
+    const std::string what =
+        k.motion + " " + std::to_string(k.speed_mps) + (k.driving ? " driving" : " standing");
+    EXPECT_EQ(h.metrics()["collisions"], 0.0) << what;
+    EXPECT_GE(r.eval_frames, 8U) << what;
+    EXPECT_GE(static_cast<double>(r.eval_frames), 0.9 * static_cast<double>(r.eligible_frames))
+        << what;
+    EXPECT_LE(r.rms_velocity, 0.10) << what;
+    EXPECT_LE(r.rms_position, 0.10) << what;
     if (snapshot && amr::perception_test::writeDocImages() && !stage->snapshot_foreground.empty()) {
       const std::string path = std::string(AMR_SOURCE_DIR) + "/docs/img/perception_tracks.png";
       amr::perception_test::writeDocImage(stage->snapshot_costmap, stage->snapshot_foreground,

@@ -195,7 +195,11 @@ void BlobDetector::detect(const cv::Mat& foreground, const cv::Mat& occupied,
     // The extreme returns lie inside their cells: the silhouette spans one cell more.
     det.radius_m = 0.5 * (lat_max - lat_min + res);
     if (det.radius_m > params_.max_radius_m) continue;
-    det.position_m = sensor_m + u * (front + det.radius_m) + v * (0.5 * (lat_min + lat_max));
+    det.sensor_m = sensor_m;
+    det.sight = u;
+    det.front_m = front;
+    det.lateral_m = v * (0.5 * (lat_min + lat_max));
+    det.position_m = sensor_m + u * (front + det.radius_m) + det.lateral_m;
     out.push_back(det);
   }
 }

@@ -32,6 +32,8 @@ std::vector<std::string> TrackerParams::validate() const {
   if (!positive(filter.initial_velocity_std_mps))
     e.emplace_back("filter.initial_velocity_std_mps must be finite and > 0");
   if (!positive(gate_chi2)) e.emplace_back("gate_chi2 must be finite and > 0");
+  if (!(std::isfinite(min_gate_radius_m) && min_gate_radius_m >= 0.0))
+    e.emplace_back("min_gate_radius_m must be finite and >= 0");
   if (!positive(max_association_distance_m))
     e.emplace_back("max_association_distance_m must be finite and > 0");
   if (confirm_hits < 1) e.emplace_back("confirm_hits must be >= 1");
@@ -92,9 +94,10 @@ void ObstacleTracker::associate() {
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     for (std::size_t d = 0; d < detections_.size(); ++d) {
       const Eigen::Vector2d z = detections_[d].position_m;
-      if ((z - filters_[t].position()).norm() > p.max_association_distance_m) continue;
+      const double dist = (z - filters_[t].position()).norm();
+      if (dist > p.max_association_distance_m) continue;
       const double d2 = filters_[t].mahalanobis2(z);
-      if (d2 <= p.gate_chi2) pairs_.push_back({d2, t, d});
+      if (d2 <= p.gate_chi2 || dist <= p.min_gate_radius_m) pairs_.push_back({d2, t, d});
     }
   }
   // Nearest first; confirmed tracks before tentative ones at equal distance.
@@ -148,10 +151,16 @@ std::vector<Track> ObstacleTracker::update(const costmap::Costmap& local_window,
     Track& track = tracks_[t];
     if (assigned_[t] >= 0) {
       const Detection& d = detections_[static_cast<std::size_t>(assigned_[t])];
-      filters_[t].correct(d.position_m);
+      // A silhouette narrower than the track's radius is partly hidden (a blocked sector, the
+      // edge of another return): its centre lies at least the track's radius behind its front.
+      Eigen::Vector2d z = d.position_m;
+      if (p.use_track_radius && track.hits >= p.confirm_hits && d.radius_m < track.radius_m)
+        z = d.sensor_m + d.sight * (d.front_m + track.radius_m) + d.lateral_m;
+      filters_[t].correct(z);
       ++track.hits;
       track.misses = 0;
-      track.radius_m += p.radius_smoothing * (d.radius_m - track.radius_m);
+      track.radius_m += p.radius_smoothing * (d.radius_m - track.radius_m) *
+                        (p.use_track_radius && d.radius_m < track.radius_m ? 0.2 : 1.0);
       track.last_detection_ns = t_ns;
       const bool was = track.confirmed;
       refresh(track, filters_[t]);

@@ -53,6 +53,12 @@ struct Detection {
   double radius_m = 0.0;
   double area_m2 = 0.0;  // of the occupied cells
   std::size_t cells = 0;
+  // The line of sight: position_m = sensor_m + sight * (front_m + radius_m) + lateral_m, so a
+  // user with a better radius (an occluded silhouette is narrower than the object) can re-place it.
+  Eigen::Vector2d sensor_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d sight = Eigen::Vector2d::UnitX();  // unit
+  double front_m = 0.0;                              // depth of the nearest cell along sight
+  Eigen::Vector2d lateral_m = Eigen::Vector2d::Zero();
 };
 
 class BlobDetector {

@@ -28,6 +28,10 @@ struct TrackerParams {
   // neighbour), each track and detection at most once.
   double gate_chi2 = 9.21;
   double max_association_distance_m = 0.8;
+  // A detection this close to the prediction is always within the gate: a settled filter's
+  // innovation covariance is a few cm, and the silhouette's centre jumps by about a cell or two
+  // when the faces in view change (an object passing beside the robot); 0: Mahalanobis only.
+  double min_gate_radius_m = 0.25;
   int confirm_hits = 3;  // N: a track is confirmed after N associated frames
   int max_misses = 8;    // M: dropped after M frames in a row without a detection
   // "Moving": confirmed, speed above moving_speed_mps, and the velocity significantly non-zero:
@@ -36,6 +40,9 @@ struct TrackerParams {
   double moving_speed_mps = 0.2;
   double moving_chi2 = 9.21;
   double radius_smoothing = 0.3;  // 0..1: weight of a new detection's radius
+  // A confirmed track's detection narrower than its radius is re-placed with the track's radius
+  // (partly hidden), and shrinks the radius at a fifth of radius_smoothing.
+  bool use_track_radius = true;
 
   std::vector<std::string> validate() const;
 };
