@@ -44,9 +44,12 @@ inline void toMsg(const perception::Track& t, msg::TrackedObstacle& out) {
 inline void toMsg(const std::vector<perception::Track>& tracks, std::int64_t stamp_ns,
                   const std::string& frame_id, std::vector<msg::TrackedObstacle>& buffer,
                   msg::TrackedObstacleArray& out) {
-  buffer.resize(tracks.size());
-  for (std::size_t i = 0; i < tracks.size(); ++i)
-    toMsg(tracks[i], buffer[i]);
+  buffer.clear();
+  msg::TrackedObstacle o{};
+  for (const auto& t : tracks) {
+    toMsg(t, o);
+    buffer.push_back(o);
+  }
   out = msg::TrackedObstacleArray{};
   out.header.stamp = toTimeMsg(stamp_ns);
   dds::borrow(out.header.frame_id, frame_id);
