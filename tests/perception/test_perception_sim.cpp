@@ -5,7 +5,8 @@
 //   standing or driving at 0.5 m/s: RMS velocity and position errors after 1 s of tracking.
 // - False "moving" tracks: corridor_static driven end to end at 0.5 m/s, turns in place at 1 rad/s.
 // - Identities: two people passing each other, 10 seeds.
-// AMR_WRITE_DOC_IMAGES=1 writes docs/img/perception_tracks.png.
+// AMR_WRITE_DOC_IMAGES=1 writes docs/img/perception_tracks.png; AMR_PERCEPTION_TRACE=<case>
+// (e.g. acrosss1.000000, alongd0.500000, people3) prints a case's frames.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -239,6 +240,134 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
   }
   std::printf("  wall time %.1f s\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count());
+}
+
+// corridor_static driven end to end (x 1 -> 27) at 0.5 m/s, weaving past its four static
+// obstacles, with a full turn in place at 1 rad/s at x 4, 12.5, 18 and 24. Every track flagged
+// "moving" is false (nothing moves); counted once per id.
+// DISABLED_: 67 ids flagged moving in 1.31 min (docs/perception.md, Moving obstacles).
+TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerMinute) {
+  Harness h(
+      config(std::filesystem::path(AMR_SOURCE_DIR) / "config/scenarios/corridor_static.yaml", 1));
+  auto stage = std::make_shared<PerceptionStage>(h, trackerParams());
+  h.addStage(stage);
+  struct Drive {
+    std::size_t next_turn = 0;
+    bool turning = false;
+    double turned_rad = 0.0;
+    double last_yaw = 0.0;
+    bool done = false;
+  };
+  auto d = std::make_shared<Drive>();
+  const std::vector<double> turns = {4.0, 12.5, 18.0, 24.0};
+  h.setCommandSource([d, turns](double, const Harness& hh) {
+    const Pose2 p = hh.world().truth().pose;
+    if (d->turning) {
+      d->turned_rad += std::abs(amr::geometry::angleDifference(p.yaw, d->last_yaw));
+      d->last_yaw = p.yaw;
+      if (d->turned_rad < 2.0 * kPi - 0.05) return Twist2{0.0, 0.0, 1.0};
+      d->turning = false;
+    }
+    if (d->next_turn < turns.size() && p.x >= turns[d->next_turn]) {
+      ++d->next_turn;
+      d->turning = true;
+      d->turned_rad = 0.0;
+      d->last_yaw = p.yaw;
+      return Twist2{0.0, 0.0, 1.0};
+    }
+    if (p.x >= 27.0) {
+      d->done = true;
+      return Twist2{0.0, 0.0, 0.0};
+    }
+    // The free side of each obstacle: box_a (6, 0.45), cylinder (10, -0.45), box_b (15, 0.4),
+    // sphere (20, -0.5).
+    const double y_ref = p.x < 7.2 ? -0.45 : p.x < 11.0 ? 0.45 : p.x < 16.0 ? -0.5 : 0.45;
+    return hold(p, 0.5, y_ref);
+  });
+  double driven_s = 0.0;
+  while (!d->done && h.timeS() < 110.0) {
+    h.runFor(0.1);
+    if (!d->done) driven_s += 0.1;
+  }
+  std::set<std::uint64_t> moving;
+  std::set<std::uint64_t> confirmed;
+  for (const Frame& f : stage->frames)
+    for (const auto& t : f.tracks) {
+      confirmed.insert(t.id);
+      if (t.moving) moving.insert(t.id);
+    }
+  const double minutes = driven_s / 60.0;
+  std::printf(
+      "corridor_static driven x 1 -> %.1f at 0.5 m/s with 4 full turns at 1 rad/s: %.2f min of "
+      "driving, %zu confirmed tracks, %zu flagged moving (%.2f per minute), %zu frames\n",
+      h.world().truth().pose.x, minutes, confirmed.size(), moving.size(),
+      static_cast<double>(moving.size()) / minutes, stage->frames.size());
+  EXPECT_TRUE(d->done) << "x " << h.world().truth().pose.x;
+  EXPECT_EQ(h.metrics()["collisions"], 0.0);
+  EXPECT_EQ(d->next_turn, 4U);
+  EXPECT_LE(static_cast<double>(moving.size()), minutes);
+}
+
+// Two people (cylinders r 0.25 m) walk at 0.8 m/s on crossing diagonals in the N1 lab in front
+// of the standing robot, B 0.85 s after A, so they come within ~0.6 m of each other. Around the
+// span where they are closer than 1 m: the confirmed track nearest each person (within 0.4 m)
+// just before it and just after it must be the same, and the two different.
+// DISABLED_: 2 of 10 (A's track is lost when B hides it; docs/perception.md, Moving obstacles).
+TEST(PerceptionSim, DISABLED_TwoPeopleCrossingKeepTheirTracks) {
+  const char* body =
+      "start: {x: 2.3, y: 2.6, yaw: 0.0}\nobstacles:\n"
+      "  - name: a\n    shape: {type: cylinder, radius_m: 0.25, height_m: 1.7}\n"
+      "    pose: {x: 3.2, y: 1.6}\n    motion: {type: waypoints, waypoints: [[3.2, 1.6], "
+      "[5.2, 3.8]], speed_mps: 0.8, ping_pong: true}\n"
+      "  - name: b\n    shape: {type: cylinder, radius_m: 0.25, height_m: 1.7}\n"
+      "    pose: {x: 3.2, y: 3.8}\n    motion: {type: waypoints, waypoints: [[3.2, 3.8], "
+      "[5.2, 1.6]], speed_mps: 0.8, ping_pong: true, start_time_s: 0.85}\n";
+  const auto scenario = writeScenario("two_people", std::string("seed: 1\n") + body);
+  int kept = 0;
+  std::string detail;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    Harness h(config(scenario, seed));
+    auto stage = std::make_shared<PerceptionStage>(h, trackerParams());
+    h.addStage(stage);
+    h.runFor(4.6);  // to the far ends
+    std::vector<std::size_t> close;
+    for (std::size_t i = 0; i < stage->frames.size(); ++i) {
+      const auto& tr = stage->frames[i].truth;
+      if ((tr[0].position_m - tr[1].position_m).norm() < 1.0) close.push_back(i);
+    }
+    const auto nearest = [&](std::size_t i, int who) -> std::uint64_t {
+      const Frame& f = stage->frames[i];
+      const amr::perception::Track* best = nullptr;
+      for (const auto& t : f.tracks) {
+        const double e = (t.position_m - f.truth[who].position_m).norm();
+        if (e < 0.4 && (best == nullptr || e < (best->position_m - f.truth[who].position_m).norm()))
+          best = &t;
+      }
+      return best == nullptr ? 0 : best->id;
+    };
+    bool ok = !close.empty() && close.front() > 0 && close.back() + 1 < stage->frames.size();
+    std::uint64_t a0 = 0, b0 = 0, a1 = 0, b1 = 0;
+    if (ok) {
+      a0 = nearest(close.front() - 1, 0);
+      b0 = nearest(close.front() - 1, 1);
+      a1 = nearest(close.back() + 1, 0);
+      b1 = nearest(close.back() + 1, 1);
+      ok = a0 != 0 && b0 != 0 && a0 != b0 && a0 == a1 && b0 == b1;
+    }
+    kept += ok ? 1 : 0;
+    char line[160];
+    std::snprintf(line, sizeof line, "  seed %2llu: a #%llu -> #%llu, b #%llu -> #%llu %s\n",
+                  static_cast<unsigned long long>(seed), static_cast<unsigned long long>(a0),
+                  static_cast<unsigned long long>(a1), static_cast<unsigned long long>(b0),
+                  static_cast<unsigned long long>(b1), ok ? "kept" : "LOST");
+    detail += line;
+    if (traceRequested("people" + std::to_string(seed))) trace(stage->frames);
+  }
+  std::printf(
+      "two people crossing (0.8 m/s, ~0.6 m apart at the closest): both keep their tracks "
+      "in %d of 10 seeded runs\n%s",
+      kept, detail.c_str());
+  EXPECT_GE(kept, 8);
 }
 
 }  // namespace
