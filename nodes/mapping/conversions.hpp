@@ -25,20 +25,7 @@
 
 namespace amr::mapping {
 
-inline void fromMsg(const msg::LaserScan& m, geometry::LaserScanData& out) {
-  out.frame_id = std::string(dds::view(m.header.frame_id));
-  out.stamp_ns = toNanoseconds(m.header.stamp);
-  out.angle_min_rad = m.angle_min;
-  out.angle_max_rad = m.angle_max;
-  out.angle_increment_rad = m.angle_increment;
-  out.time_increment_s = m.time_increment;
-  out.scan_time_s = m.scan_time;
-  out.range_min_m = m.range_min;
-  out.range_max_m = m.range_max;
-  const auto ranges = dds::view(m.ranges);
-  out.ranges_m.assign(ranges.begin(), ranges.end());
-  out.intensities.clear();  // not used
-}
+using tf_ros::fromMsg;  // LaserScan (tf_ros/conversions.hpp), PointCloud2 (tf_ros/point_cloud.hpp)
 
 inline double yawOf(const Eigen::Quaterniond& q) {
   return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
@@ -74,7 +61,6 @@ inline void scanPoints(const geometry::LaserScanData& scan, const geometry::Tran
 // /scan_points: the one PointCloud2 parser (amr/tf_ros/point_cloud.hpp).
 using tf_ros::Cloud;
 using tf_ros::CloudStatus;
-using tf_ros::fromMsg;
 using tf_ros::toString;
 
 /// x and y of the points whose z is within [min_z_m, max_z_m] (the lidars' plane); returns how

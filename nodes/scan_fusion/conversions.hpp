@@ -13,23 +13,11 @@
 #include "amr/geometry/laser_scan.hpp"
 #include "amr/msg/types.hpp"
 #include "amr/runtime/time.hpp"
+#include "amr/tf_ros/conversions.hpp"
 
 namespace amr::scan_fusion {
 
-inline void fromMsg(const msg::LaserScan& m, geometry::LaserScanData& out) {
-  out.frame_id = std::string(dds::view(m.header.frame_id));
-  out.stamp_ns = toNanoseconds(m.header.stamp);
-  out.angle_min_rad = m.angle_min;
-  out.angle_max_rad = m.angle_max;
-  out.angle_increment_rad = m.angle_increment;
-  out.time_increment_s = m.time_increment;
-  out.scan_time_s = m.scan_time;
-  out.range_min_m = m.range_min;
-  out.range_max_m = m.range_max;
-  const auto ranges = dds::view(m.ranges);
-  out.ranges_m.assign(ranges.begin(), ranges.end());
-  out.intensities.clear();  // not used by the merge
-}
+using tf_ros::fromMsg;  // sensor_msgs/LaserScan (amr/tf_ros/conversions.hpp)
 
 /// CameraInfo K and size; the distortion is assumed zero (rectified depth, as the D435i gives).
 inline fusion::CameraIntrinsics fromMsg(const msg::CameraInfo& m) {

@@ -93,4 +93,19 @@ void planarCovarianceToMsg(const Eigen::Matrix3d& xyyaw, double (&out)[36]) {
   }
 }
 
+void fromMsg(const msg::LaserScan& m, geometry::LaserScanData& out) {
+  out.frame_id = std::string(dds::view(m.header.frame_id));
+  out.stamp_ns = toNanoseconds(m.header.stamp);
+  out.angle_min_rad = m.angle_min;
+  out.angle_max_rad = m.angle_max;
+  out.angle_increment_rad = m.angle_increment;
+  out.time_increment_s = m.time_increment;
+  out.scan_time_s = m.scan_time;
+  out.range_min_m = m.range_min;
+  out.range_max_m = m.range_max;
+  const auto ranges = dds::view(m.ranges);
+  out.ranges_m.assign(ranges.begin(), ranges.end());
+  out.intensities.clear();
+}
+
 }  // namespace amr::tf_ros

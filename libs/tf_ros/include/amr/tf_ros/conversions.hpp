@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "amr/geometry/laser_scan.hpp"
 #include "amr/geometry/se2.hpp"
 #include "amr/geometry/se3.hpp"
 #include "amr/msg/types.hpp"
@@ -41,6 +42,10 @@ inline constexpr double kUnmeasuredAxisVariance = 1e6;
 // (x, y, yaw) 3x3 covariance into ROS's row-major 6x6 (x, y, z, roll, pitch, yaw); z, roll and
 // pitch get kUnmeasuredAxisVariance on the diagonal, their cross terms 0.
 void planarCovarianceToMsg(const Eigen::Matrix3d& xyyaw, double (&out)[36]);
+
+// sensor_msgs/LaserScan into the library scan (ranges copied; intensities left empty: nothing
+// downstream reads them).
+void fromMsg(const msg::LaserScan& m, geometry::LaserScanData& out);
 
 // header.frame_id is the parent, child_frame_id the child. Null strings become "".
 tf::StampedTransform fromMsg(const msg::TransformStamped& transform);
