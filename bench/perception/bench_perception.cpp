@@ -133,7 +133,7 @@ void BM_LocalWindow(benchmark::State& state) {
   const auto& all = frames();
   Window w;
   std::size_t i = 0;
-  for (auto _ : state) {
+  while (state.KeepRunning()) {
     w.update(all[i % all.size()]);
     benchmark::DoNotOptimize(w.costmap.costmap().data().data());
     ++i;
@@ -154,7 +154,7 @@ void BM_LocalWindowPlusTracking(benchmark::State& state) {
     tracker.update(w.costmap.costmap(), all[i].robot, t_ns);
   }
   double tracks = 0.0, moving = 0.0, n = 0.0;
-  for (auto _ : state) {
+  while (state.KeepRunning()) {
     const Frame& f = all[i % all.size()];
     w.update(f);
     const auto out = tracker.update(w.costmap.costmap(), f.robot, t_ns);

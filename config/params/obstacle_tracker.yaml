@@ -45,6 +45,8 @@ obstacle_tracker:
         initial_velocity_std_mps: 1.5
       gate_chi2: 9.21
       max_association_distance_m: 0.8
+      min_gate_radius_m: 0.25
+      use_track_radius: true
       confirm_hits: 3
       max_misses: 8
       moving_speed_mps: 0.2

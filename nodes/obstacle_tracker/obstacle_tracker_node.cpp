@@ -229,6 +229,15 @@ void ObstacleTrackerNode::declareParams(params::Registry& r, Params& p) {
              .unit = "m",
              .min = 0.0,
              .max = 10.0});
+  t.declare("min_gate_radius_m", tp.min_gate_radius_m,
+            {.description = "a detection this close to the prediction is always within the gate "
+                            "(0: Mahalanobis only)",
+             .unit = "m",
+             .min = 0.0,
+             .max = 10.0});
+  t.declare("use_track_radius", tp.use_track_radius,
+            {.description = "a confirmed track's narrower detection (partly hidden) is re-placed "
+                            "with the track's radius"});
   t.declare("confirm_hits", tp.confirm_hits,
             {.description = "N: a track is confirmed (published) after N associated frames",
              .min = 1.0,
