@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # The demo: the simulated Scout mini in the corridor_static scenario (config/launch/demo.yaml:
 # simulator, robot_state_publisher, odom_fusion, scan_fusion, mapping, global and local
-# costmaps, scan_monitor), inspected with the
-# CLI.
+# costmaps, obstacle_tracker, scan_monitor), inspected with the CLI.
 # Navigation nodes do not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic
 # pub, 0.3 m/s straight ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
 # 0 = run until Ctrl-C) and prints a summary.
@@ -58,6 +57,8 @@ end_pose=$(position /sim/ground_truth || true)
 odom_pose=$(position /odom || true)
 fused_pose=$(position /odometry/filtered || true)
 amcl_pose=$(position /amcl_pose || true)
+# Confirmed tracks in one /tracked_obstacles message (corridor_static has only static obstacles).
+tracks=$("$BIN/amr" topic echo /tracked_obstacles --once --timeout 5 2>/dev/null | grep -c "moving:" || true)
 
 if [ "$SECONDS_TO_RUN" = "0" ]; then
   echo "=== demo running; Ctrl-C to stop"
@@ -82,5 +83,6 @@ echo "  robot (true pose):   ${start_pose:-?} m before the drive, ${end_pose:-?}
 echo "  /odom after drive:   ${odom_pose:-?} m (encoder odometry, starts at (0, 0))"
 echo "  /odometry/filtered:  ${fused_pose:-?} m (wheels + IMU, amr_odom_fusion; owns odom tf)"
 echo "  /amcl_pose:          ${amcl_pose:-?} m (amr_mapping's localization in the cim_lab map)"
+echo "  /tracked_obstacles:  ${tracks:-?} confirmed tracks in one message (amr_obstacle_tracker)"
 echo "  collisions:          ${collisions}"
 echo "=== demo done"

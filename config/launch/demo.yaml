@@ -2,8 +2,8 @@
 # transforms, the odometry fusion (it owns odom -> base_footprint: the simulator's is off in
 # ../params/demo.yaml), the scan fusion (both lidars and depth cameras into /scan), the
 # localization in the cim_lab map (amr_mapping: /map, /amcl_pose, map -> odom), the global and
-# local costmaps (amr_costmap), and a monitor that reports the front lidar on /diagnostics. All
-# on sim time.
+# local costmaps (amr_costmap), the moving-obstacle tracker (amr_obstacle_tracker), and a monitor
+# that reports the front lidar on /diagnostics. All on sim time.
 nodes:
   - executable: amr_simulator
     name: simulator
@@ -38,6 +38,11 @@ nodes:
   - executable: amr_costmap
     name: local_costmap
     params_file: ../params/local_costmap.yaml
+    parameters:
+      use_sim_time: true
+  - executable: amr_obstacle_tracker
+    name: obstacle_tracker
+    params_file: ../params/obstacle_tracker.yaml
     parameters:
       use_sim_time: true
   - executable: amr_scan_monitor
