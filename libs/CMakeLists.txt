@@ -14,6 +14,7 @@ set(AMR_LIBS
   localization  # Monte Carlo localizer in a known map (no DDS)
   costmap       # costmap_2d-style layered costmaps: static, obstacle, inflation (no DDS)
   perception    # moving obstacles: background subtraction, blobs, Kalman tracks (no DDS)
+  planning      # global planner search: D* Lite and A* on a costmap, path smoothing (no DDS)
   simulation    # embedded world, simulated sensors and base
   harness       # closed-loop harness: World + navigation libraries on simulated time
   protocols     # AgileX CAN v2 and RPLIDAR codecs

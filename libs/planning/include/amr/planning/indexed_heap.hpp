@@ -1,0 +1,123 @@
+#pragma once
+
+// Indexed binary min-heap over cell indices: insert, update (either way), remove, pop, in
+// O(log n), with the handles (each cell's place in the heap) in one flat array. Membership is
+// checked against the heap itself (handle < size and the entry names the cell), so starting a
+// new search is clear() alone: the handle array is never reset.
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "amr/planning/grid_graph.hpp"
+
+namespace amr::planning {
+
+/// Lexicographic two-part key (D* Lite's [k1, k2]; A* uses [f, h]).
+struct Key {
+  float k1 = kInfinity;
+  float k2 = kInfinity;
+  bool operator<(const Key& o) const { return k1 < o.k1 || (k1 == o.k1 && k2 < o.k2); }
+};
+
+class IndexedHeap {
+ public:
+  struct Entry {
+    Key key;
+    CellIndex cell = kNoCell;
+  };
+
+  void resize(std::size_t cells) { handle_.assign(cells, 0); }
+  void reserve(std::size_t entries) { heap_.reserve(entries); }
+  void clear() { heap_.clear(); }
+  bool empty() const { return heap_.empty(); }
+  std::size_t size() const { return heap_.size(); }
+  /// Bytes held (handles and entries' capacity).
+  std::size_t memoryBytes() const {
+    return handle_.capacity() * sizeof(std::uint32_t) + heap_.capacity() * sizeof(Entry);
+  }
+
+  bool contains(CellIndex cell) const {
+    const std::uint32_t h = handle_[cell];
+    return h < heap_.size() && heap_[h].cell == cell;
+  }
+  const Entry& top() const { return heap_.front(); }
+
+  void push(CellIndex cell, const Key& key) {
+    heap_.push_back({key, cell});
+    siftUp(static_cast<std::uint32_t>(heap_.size() - 1));
+  }
+  /// New key for a cell in the heap.
+  void update(CellIndex cell, const Key& key) {
+    const std::uint32_t h = handle_[cell];
+    const bool up = key < heap_[h].key;
+    heap_[h].key = key;
+    if (up) {
+      siftUp(h);
+    } else {
+      siftDown(h);
+    }
+  }
+  void pushOrUpdate(CellIndex cell, const Key& key) {
+    if (contains(cell)) {
+      update(cell, key);
+    } else {
+      push(cell, key);
+    }
+  }
+  void pop() { removeAt(0); }
+  void remove(CellIndex cell) { removeAt(handle_[cell]); }
+
+ private:
+  void removeAt(std::uint32_t h) {
+    const std::uint32_t last = static_cast<std::uint32_t>(heap_.size() - 1);
+    const CellIndex gone = heap_[h].cell;
+    if (h != last) {
+      const Key old = heap_[h].key;
+      heap_[h] = heap_[last];
+      handle_[heap_[h].cell] = h;
+      heap_.pop_back();
+      if (heap_[h].key < old) {
+        siftUp(h);
+      } else {
+        siftDown(h);
+      }
+    } else {
+      heap_.pop_back();
+    }
+    handle_[gone] = kNoCell;
+  }
+  void siftUp(std::uint32_t h) {
+    const Entry e = heap_[h];
+    while (h > 0) {
+      const std::uint32_t parent = (h - 1) / 2;
+      if (!(e.key < heap_[parent].key)) break;
+      heap_[h] = heap_[parent];
+      handle_[heap_[h].cell] = h;
+      h = parent;
+    }
+    heap_[h] = e;
+    handle_[e.cell] = h;
+  }
+  void siftDown(std::uint32_t h) {
+    const Entry e = heap_[h];
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    while (true) {
+      std::uint32_t child = 2 * h + 1;
+      if (child >= n) break;
+      if (child + 1 < n && heap_[child + 1].key < heap_[child].key) ++child;
+      if (!(heap_[child].key < e.key)) break;
+      heap_[h] = heap_[child];
+      handle_[heap_[h].cell] = h;
+      h = child;
+    }
+    heap_[h] = e;
+    handle_[e.cell] = h;
+  }
+
+  std::vector<Entry> heap_;
+  std::vector<std::uint32_t> handle_;
+};
+
+}  // namespace amr::planning
