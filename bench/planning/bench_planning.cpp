@@ -4,7 +4,8 @@
 // corner, goal near the opposite one.
 // - Initial plan: D* Lite's plan() (from scratch) and A*'s, the median of 3 runs each.
 // - 50 steps: the robot moves 3 cells along its current path, then a 5 x 5 lethal block is put
-//   on the path 40 cells ahead of it; D* Lite gets updateCells(the 25 cells) + replan(robot),
+//   on the path 40 cells ahead of it and the block of the step before is taken away; D* Lite
+//   gets updateCells(those 50 cells) + replan(robot),
 //   A* plans from scratch. Median and p90 over the steps; the two costs are compared each step.
 // Usage: amr_bench_planning [--seed N]
 #include <algorithm>
@@ -194,15 +195,25 @@ Row run(const std::string& name, cm::Costmap map) {
   row.max_cost_diff = std::abs(a.cost - d.cost) / a.cost;
   Cell robot = kStart;
   std::vector<Cell> path = d.cells;
+  std::vector<Cell> previous_block;
+  std::vector<std::uint8_t> previous_cost;
   for (int step = 0; step < 50; ++step) {
     if (path.size() < 50) break;
     robot = path[3];
     const Cell ahead = path[43];  // 40 cells ahead of the robot
-    std::vector<Cell> changed;
+    // The block of the step before moves on (freed), so blocks do not pile up into walls that
+    // close corridors and doors; D* Lite then repairs both the freed and the new cells.
+    std::vector<Cell> changed = previous_block;
+    for (const Cell& c : previous_block)
+      map.setCost(c.x, c.y, previous_cost[&c - previous_block.data()]);
+    previous_block.clear();
+    previous_cost.clear();
     for (std::int64_t dy = -2; dy <= 2; ++dy) {
       for (std::int64_t dx = -2; dx <= 2; ++dx) {
         const Cell c{ahead.x + dx, ahead.y + dy};
         if (!map.inBounds(c.x, c.y) || c == kGoal) continue;
+        previous_block.push_back(c);
+        previous_cost.push_back(map.cost(c.x, c.y));
         map.setCost(c.x, c.y, cm::kLethalObstacle);
         changed.push_back(c);
       }

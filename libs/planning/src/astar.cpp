@@ -6,16 +6,10 @@
 namespace amr::planning {
 
 AStar::AStar(const costmap::Costmap& costmap, const PlannerParams& params)
-    : graph_(costmap, params),
-      g_(graph_.size(), kInfinity),
-      stamp_(graph_.size(), 0),
-      parent_(graph_.size(), 0) {
-  open_.resize(graph_.size());
-}
+    : graph_(costmap, params), nodes_(graph_.vertexCount()), open_(nodes_) {}
 
 std::size_t AStar::memoryBytes() const {
-  return g_.capacity() * sizeof(float) + stamp_.capacity() * sizeof(std::uint32_t) +
-         parent_.capacity() + open_.memoryBytes();
+  return nodes_.capacity() * sizeof(Node) + graph_.memoryBytes() + open_.memoryBytes();
 }
 
 PlanResult AStar::replan(const grid::Cell& start) {
@@ -28,7 +22,8 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
   goal_ = goal;
   has_goal_ = true;
   out.cost = std::numeric_limits<double>::infinity();
-  if (!graph_.inBounds(goal) || !graph_.enterable(graph_.index(goal))) {
+  graph_.refresh();
+  if (!graph_.inBounds(goal) || !graph_.enterable(graph_.vertex(goal))) {
     out.status = PlanStatus::kInvalidGoal;
     return out;
   }
@@ -37,53 +32,53 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
     out.status = PlanStatus::kInvalidStart;
     return out;
   }
-  if (open_stamp_ >= std::numeric_limits<std::uint32_t>::max() - 2) {
-    std::fill(stamp_.begin(), stamp_.end(), 0U);
-    open_stamp_ = 0;
+  if (++search_ >= (1U << 28)) {
+    for (Node& n : nodes_)
+      n.tag = 0;
+    search_ = 1;
   }
-  open_stamp_ += 2;
-  const std::uint32_t open = open_stamp_;
-  const std::uint32_t closed = open_stamp_ + 1;
-  const auto gx = static_cast<std::uint32_t>(goal.x);
-  const auto gy = static_cast<std::uint32_t>(goal.y);
-  const CellIndex s = graph_.index(start);
-  const CellIndex t = graph_.index(goal);
-  const std::uint32_t w = graph_.width();
+  const std::uint32_t open_tag = search_ << 4;
+  const std::uint32_t closed_tag = open_tag | 8U;
+  const CellIndex s = graph_.vertex(start);
+  const CellIndex t = graph_.vertex(goal);
+  const std::uint32_t gx = graph_.px(t);
+  const std::uint32_t gy = graph_.py(t);
+  Node* nodes = nodes_.data();
 
   open_.clear();
-  g_[s] = 0.0F;
-  stamp_[s] = open;
+  nodes[s].g = 0.0F;
+  nodes[s].tag = open_tag;
   {
-    const float h = GridGraph::heuristic(static_cast<std::uint32_t>(start.x),
-                                         static_cast<std::uint32_t>(start.y), gx, gy);
+    const float h = GridGraph::heuristic(graph_.px(s), graph_.py(s), gx, gy);
     open_.push(s, {h, h});
   }
   bool found = false;
   while (!open_.empty()) {
     const CellIndex u = open_.top().cell;
     open_.pop();
-    stamp_[u] = closed;
+    nodes[u].tag |= 8U;
     ++out.expansions;
     if (u == t) {
       found = true;
       break;
     }
-    const std::uint32_t ux = u % w;
-    const std::uint32_t uy = u / w;
-    const float gu = g_[u];
+    const std::uint32_t ux = graph_.px(u);
+    const std::uint32_t uy = graph_.py(u);
+    const float gu = nodes[u].g;
     for (int d = 0; d < 8; ++d) {
-      const float c = graph_.edgeCost(ux, uy, d);
+      const float c = graph_.edgeCost(u, d);
       if (c == kInfinity) continue;
+      const CellIndex v = graph_.neighbour(u, d);
+      Node& n = nodes[v];
+      const std::uint32_t state = n.tag & ~7U;
+      if (state == closed_tag) continue;
+      const float gv = gu + c;
+      const bool queued = state == open_tag;
+      if (queued && !(gv < n.g)) continue;
+      n.g = gv;
+      n.tag = open_tag | static_cast<std::uint32_t>(d);
       const auto vx = static_cast<std::uint32_t>(static_cast<std::int64_t>(ux) + kDirX[d]);
       const auto vy = static_cast<std::uint32_t>(static_cast<std::int64_t>(uy) + kDirY[d]);
-      const CellIndex v = vy * w + vx;
-      if (stamp_[v] == closed) continue;
-      const float gv = gu + c;
-      if (stamp_[v] == open && !(gv < g_[v])) continue;
-      const bool queued = stamp_[v] == open;
-      g_[v] = gv;
-      stamp_[v] = open;
-      parent_[v] = static_cast<std::uint8_t>(d);
       const float h = GridGraph::heuristic(vx, vy, gx, gy);
       if (queued) {
         open_.update(v, {gv + h, h});
@@ -97,11 +92,9 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
     return out;
   }
   for (CellIndex v = t;;) {
-    const grid::Cell c = graph_.cell(v);
-    out.cells.push_back(c);
+    out.cells.push_back(graph_.cell(v));
     if (v == s) break;
-    const int d = parent_[v];
-    v = static_cast<CellIndex>((c.y - kDirY[d]) * w + (c.x - kDirX[d]));
+    v = graph_.neighbour(v, static_cast<int>(nodes[v].tag & 7U) ^ 1);
   }
   std::reverse(out.cells.begin(), out.cells.end());
   out.cost = pathCost(graph_, out.cells);

@@ -7,53 +7,47 @@ namespace amr::planning {
 
 namespace {
 // Relative (and absolute, in cells) slack of the termination test, well above the rounding
-// of float sums along paths of thousands of cells (the benchmark checks costs against A*).
+// of float sums along paths of thousands of cells: without it a vertex of the shortest path
+// can key one ulp above the start and keep a stale g (the benchmark checks costs against A*).
 constexpr float kKeySlack = 1e-4F;
 }  // namespace
 
 DStarLite::DStarLite(const costmap::Costmap& costmap, const PlannerParams& params)
-    : graph_(costmap, params), g_(graph_.size(), kInfinity), rhs_(graph_.size(), kInfinity) {
-  open_.resize(graph_.size());
-}
+    : graph_(costmap, params), nodes_(graph_.vertexCount()), open_(nodes_) {}
 
 std::size_t DStarLite::memoryBytes() const {
-  return (g_.capacity() + rhs_.capacity()) * sizeof(float) + open_.memoryBytes() +
-         pending_.capacity() * sizeof(CellIndex);
+  return nodes_.capacity() * sizeof(Node) + graph_.memoryBytes() + open_.memoryBytes() +
+         pending_.capacity() * sizeof(grid::Cell);
 }
 
-Key DStarLite::calculateKey(CellIndex u) const {
-  const float m = std::min(g_[u], rhs_[u]);
-  const std::uint32_t w = graph_.width();
-  return {m + GridGraph::heuristic(start_x_, start_y_, u % w, u / w) + km_, m};
+Key DStarLite::calculateKey(CellIndex u, std::uint32_t x, std::uint32_t y) const {
+  const Node& n = nodes_[u];
+  const float m = std::min(n.g, n.rhs);
+  return {m + GridGraph::heuristic(start_x_, start_y_, x, y) + km_, m};
 }
 
 float DStarLite::minSuccessor(CellIndex u) const {
-  const std::uint32_t w = graph_.width();
-  const std::uint32_t ux = u % w;
-  const std::uint32_t uy = u / w;
   float best = kInfinity;
   for (int d = 0; d < 8; ++d) {
-    const float c = graph_.edgeCost(ux, uy, d);
+    const float c = graph_.edgeCost(u, d);
     if (c == kInfinity) continue;
-    const CellIndex s =
-        u + static_cast<CellIndex>(kDirY[d] * static_cast<std::int64_t>(w) + kDirX[d]);
-    best = std::min(best, c + g_[s]);
+    best = std::min(best, c + nodes_[graph_.neighbour(u, d)].g);
   }
   return best;
 }
 
 void DStarLite::recomputeRhs(CellIndex u) {
   if (u == goal_) return;
-  rhs_[u] = hasEdgesOut(u) ? minSuccessor(u) : kInfinity;
+  nodes_[u].rhs = hasEdgesOut(u) ? minSuccessor(u) : kInfinity;
 }
 
-void DStarLite::updateQueue(CellIndex u) {
+void DStarLite::updateQueue(CellIndex u, std::uint32_t x, std::uint32_t y) {
   const bool queued = open_.contains(u);
-  if (g_[u] != rhs_[u]) {
+  if (nodes_[u].g != nodes_[u].rhs) {
     if (queued) {
-      open_.update(u, calculateKey(u));
+      open_.update(u, calculateKey(u, x, y));
     } else {
-      open_.push(u, calculateKey(u));
+      open_.push(u, calculateKey(u, x, y));
     }
   } else if (queued) {
     open_.remove(u);
@@ -62,63 +56,59 @@ void DStarLite::updateQueue(CellIndex u) {
 
 std::size_t DStarLite::computeShortestPath() {
   std::size_t expansions = 0;
-  const std::uint32_t w = graph_.width();
+  Node* nodes = nodes_.data();
   while (!open_.empty()) {
-    const IndexedHeap::Entry top = open_.top();
-    // Line 10' with a slack: float sums along a path and the octile heuristic round
-    // differently, so a vertex of the shortest path can key one ulp above the start and stay
-    // stale. Expanding a thin band more is always allowed; it keeps the path's g exact.
-    const float k_start = calculateKey(start_).k1;  // infinite while no path is known
+    const IndexedHeap<Node>::Entry top = open_.top();
+    // Line 10' with the slack (see kKeySlack): expanding a thin band more is always allowed.
+    // The start's key is [min(g, rhs) + k_m, ...] (h(start, start) = 0), infinite while no path
+    // is known.
+    const Node& ns = nodes[start_];
+    const float k_start = std::min(ns.g, ns.rhs) + km_;
     const float k_stop =
         k_start == kInfinity ? kInfinity : k_start * (1.0F + kKeySlack) + kKeySlack;
-    if (!(top.key.k1 <= k_stop) && !(rhs_[start_] > g_[start_])) {
-      break;
-    }
+    if (!(top.key.k1 <= k_stop) && !(ns.rhs > ns.g)) break;
     const CellIndex u = top.cell;
-    const Key k_new = calculateKey(u);
+    const std::uint32_t ux = graph_.px(u);
+    const std::uint32_t uy = graph_.py(u);
+    const Key k_new = calculateKey(u, ux, uy);
     if (top.key < k_new) {
       open_.update(u, k_new);
       continue;
     }
     ++expansions;
-    const std::uint32_t ux = u % w;
-    const std::uint32_t uy = u / w;
     // Only neighbours that can enter u are predecessors; nothing can enter a blocked cell.
-    const bool enterable = graph_.enterable(u);
-    if (g_[u] > rhs_[u]) {
-      g_[u] = rhs_[u];
+    // The edge s -> u costs step x factor(u), if its corner cells (shared by s and u) are open.
+    const float factor_u = graph_.factor(u);
+    Node& nu = nodes[u];
+    if (nu.g > nu.rhs) {
+      nu.g = nu.rhs;
       open_.pop();
-      if (!enterable) continue;
+      if (factor_u == kInfinity) continue;
       for (int d = 0; d < 8; ++d) {
-        const std::int64_t sx = static_cast<std::int64_t>(ux) + kDirX[d];
-        const std::int64_t sy = static_cast<std::int64_t>(uy) + kDirY[d];
-        if (sx < 0 || sy < 0 || sx >= graph_.width() || sy >= graph_.height()) continue;
-        const auto s = static_cast<CellIndex>(sy * w + sx);
+        const CellIndex s = graph_.neighbour(u, d);
         if (s == goal_ || !hasEdgesOut(s)) continue;
-        const float c =
-            graph_.edgeCost(static_cast<std::uint32_t>(sx), static_cast<std::uint32_t>(sy), d ^ 1);
-        if (c == kInfinity) continue;
-        rhs_[s] = std::min(rhs_[s], c + g_[u]);
-        updateQueue(s);
+        if (d >= 4 && !graph_.diagonalOpen(u, d)) continue;
+        const float candidate = kStep[d] * factor_u + nu.g;
+        if (candidate < nodes[s].rhs) {
+          nodes[s].rhs = candidate;
+          updateQueue(s, static_cast<std::uint32_t>(static_cast<std::int64_t>(ux) + kDirX[d]),
+                      static_cast<std::uint32_t>(static_cast<std::int64_t>(uy) + kDirY[d]));
+        }
       }
     } else {
-      const float g_old = g_[u];
-      g_[u] = kInfinity;
-      if (enterable) {
+      const float g_old = nu.g;
+      nu.g = kInfinity;
+      if (factor_u != kInfinity) {
         for (int d = 0; d < 8; ++d) {
-          const std::int64_t sx = static_cast<std::int64_t>(ux) + kDirX[d];
-          const std::int64_t sy = static_cast<std::int64_t>(uy) + kDirY[d];
-          if (sx < 0 || sy < 0 || sx >= graph_.width() || sy >= graph_.height()) continue;
-          const auto s = static_cast<CellIndex>(sy * w + sx);
-          const float c = graph_.edgeCost(static_cast<std::uint32_t>(sx),
-                                          static_cast<std::uint32_t>(sy), d ^ 1);
-          if (c == kInfinity) continue;
-          if (s != goal_ && rhs_[s] == c + g_old) recomputeRhs(s);
-          updateQueue(s);
+          if (d >= 4 && !graph_.diagonalOpen(u, d)) continue;
+          const CellIndex s = graph_.neighbour(u, d);
+          if (s != goal_ && nodes[s].rhs == kStep[d] * factor_u + g_old) recomputeRhs(s);
+          updateQueue(s, static_cast<std::uint32_t>(static_cast<std::int64_t>(ux) + kDirX[d]),
+                      static_cast<std::uint32_t>(static_cast<std::int64_t>(uy) + kDirY[d]));
         }
       }
       recomputeRhs(u);
-      updateQueue(u);
+      updateQueue(u, ux, uy);
     }
   }
   return expansions;
@@ -127,30 +117,30 @@ std::size_t DStarLite::computeShortestPath() {
 PlanResult DStarLite::plan(const grid::Cell& start, const grid::Cell& goal) {
   PlanResult out;
   out.cost = std::numeric_limits<double>::infinity();
-  if (!graph_.inBounds(goal) || !graph_.enterable(graph_.index(goal))) {
+  graph_.refresh();
+  pending_.clear();
+  if (!graph_.inBounds(goal) || !graph_.enterable(graph_.vertex(goal))) {
     goal_ = kNoCell;
     out.status = PlanStatus::kInvalidGoal;
     return out;
   }
   // Initialize(): a new search rooted at the goal.
-  std::fill(g_.begin(), g_.end(), kInfinity);
-  std::fill(rhs_.begin(), rhs_.end(), kInfinity);
+  std::fill(nodes_.begin(), nodes_.end(), Node{});
   open_.clear();
-  pending_.clear();
   km_ = 0.0F;
-  goal_ = graph_.index(goal);
+  goal_ = graph_.vertex(goal);
   start_ = kNoCell;
-  start_x_ = static_cast<std::uint32_t>(goal.x);
-  start_y_ = static_cast<std::uint32_t>(goal.y);
-  rhs_[goal_] = 0.0F;
-  open_.push(goal_, calculateKey(goal_));
+  start_x_ = graph_.px(goal_);
+  start_y_ = graph_.py(goal_);
+  nodes_[goal_].rhs = 0.0F;
+  open_.push(goal_, calculateKey(goal_, start_x_, start_y_));
   return replan(start);
 }
 
 void DStarLite::updateCells(std::span<const grid::Cell> changed) {
   if (goal_ == kNoCell) return;
   for (const grid::Cell& c : changed) {
-    if (graph_.inBounds(c)) pending_.push_back(graph_.index(c));
+    if (graph_.inBounds(c)) pending_.push_back(c);
   }
 }
 
@@ -158,7 +148,11 @@ PlanResult DStarLite::replan(const grid::Cell& start) {
   PlanResult out;
   out.cost = std::numeric_limits<double>::infinity();
   if (goal_ == kNoCell) return out;
-  // A goal blocked since plan(): the changes stay pending until it is free again.
+  // Lines 32'-34': a changed cell changes the edges into it and the diagonals past it, whose
+  // sources are the cell and its 8 neighbours. Factors first, then the vertices.
+  for (const grid::Cell& c : pending_)
+    graph_.refreshCell(c);
+  // A goal blocked since plan(): the vertices wait until it is free again.
   if (!graph_.enterable(goal_)) {
     out.status = PlanStatus::kInvalidGoal;
     return out;
@@ -168,27 +162,20 @@ PlanResult DStarLite::replan(const grid::Cell& start) {
     out.status = PlanStatus::kInvalidStart;
     return out;
   }
-  const CellIndex new_start = graph_.index(start);
+  const CellIndex new_start = graph_.vertex(start);
   const CellIndex old_start = start_;
-  const auto sx = static_cast<std::uint32_t>(start.x);
-  const auto sy = static_cast<std::uint32_t>(start.y);
   // Lines 30'-31': keys already queued stay lower bounds for the new start.
-  km_ += GridGraph::heuristic(start_x_, start_y_, sx, sy);
-  start_x_ = sx;
-  start_y_ = sy;
+  km_ += GridGraph::heuristic(start_x_, start_y_, graph_.px(new_start), graph_.py(new_start));
+  start_x_ = graph_.px(new_start);
+  start_y_ = graph_.py(new_start);
   start_ = new_start;
-  // Lines 32'-34': a changed cell changes the edges into it and the diagonals past it, whose
-  // sources are the cell and its 8 neighbours.
-  const std::uint32_t w = graph_.width();
-  for (const CellIndex v : pending_) {
-    const std::uint32_t vx = v % w;
-    const std::uint32_t vy = v / w;
+  for (const grid::Cell& c : pending_) {
+    const CellIndex v = graph_.vertex(c);
     updateVertex(v);
     for (int d = 0; d < 8; ++d) {
-      const std::int64_t nx = static_cast<std::int64_t>(vx) + kDirX[d];
-      const std::int64_t ny = static_cast<std::int64_t>(vy) + kDirY[d];
-      if (nx < 0 || ny < 0 || nx >= graph_.width() || ny >= graph_.height()) continue;
-      updateVertex(static_cast<CellIndex>(ny * w + nx));
+      const CellIndex n = graph_.neighbour(v, d);
+      const grid::Cell nc = graph_.cell(n);
+      if (graph_.inBounds(nc)) updateVertex(n);
     }
   }
   pending_.clear();
@@ -204,25 +191,21 @@ PlanResult DStarLite::extractPath(std::size_t expansions) const {
   PlanResult out;
   out.expansions = expansions;
   out.cost = std::numeric_limits<double>::infinity();
-  if (rhs_[start_] == kInfinity) {
+  if (nodes_[start_].rhs == kInfinity) {
     out.status = PlanStatus::kNoPath;
     return out;
   }
-  const std::uint32_t w = graph_.width();
   CellIndex cur = start_;
   out.cells.push_back(graph_.cell(cur));
   for (std::size_t steps = 0; cur != goal_; ++steps) {
-    const std::uint32_t ux = cur % w;
-    const std::uint32_t uy = cur / w;
     float best = kInfinity;
     CellIndex next = kNoCell;
     for (int d = 0; d < 8; ++d) {
-      const float c = graph_.edgeCost(ux, uy, d);
+      const float c = graph_.edgeCost(cur, d);
       if (c == kInfinity) continue;
-      const CellIndex s =
-          cur + static_cast<CellIndex>(kDirY[d] * static_cast<std::int64_t>(w) + kDirX[d]);
-      if (c + g_[s] < best) {
-        best = c + g_[s];
+      const CellIndex s = graph_.neighbour(cur, d);
+      if (c + nodes_[s].g < best) {
+        best = c + nodes_[s].g;
         next = s;
       }
     }

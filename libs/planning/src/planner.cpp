@@ -43,8 +43,7 @@ double pathCost(const GridGraph& graph, std::span<const grid::Cell> cells) {
       if (kDirX[d] == dx && kDirY[d] == dy) dir = d;
     }
     if (dir < 0 || !graph.inBounds(cells[i - 1])) return std::numeric_limits<double>::infinity();
-    const float c = graph.edgeCost(static_cast<std::uint32_t>(cells[i - 1].x),
-                                   static_cast<std::uint32_t>(cells[i - 1].y), dir);
+    const float c = graph.edgeCost(graph.vertex(cells[i - 1]), dir);
     if (c == kInfinity) return std::numeric_limits<double>::infinity();
     cost += static_cast<double>(c);
   }

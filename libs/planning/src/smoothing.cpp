@@ -15,8 +15,9 @@ std::uint8_t effectiveCost(const costmap::Costmap& costmap, std::int64_t x, std:
 
 bool cellOk(const GridGraph& graph, std::int64_t x, std::int64_t y, std::uint8_t max_cost) {
   if (x < 0 || y < 0 || x >= graph.width() || y >= graph.height()) return false;
-  if (!graph.enterable(graph.index({x, y}))) return false;
-  return effectiveCost(graph.costmap(), x, y) <= max_cost;
+  const std::uint8_t cost = graph.costmap().cost(x, y);
+  if (!graph.enterableCost(cost)) return false;
+  return (cost == costmap::kNoInformation ? 0 : cost) <= max_cost;
 }
 
 }  // namespace

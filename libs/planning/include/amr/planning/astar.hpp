@@ -1,9 +1,10 @@
 #pragma once
 
-// A* on the shared graph and cost model: the baseline and the cross-check of D* Lite. Flat
-// arrays (g, parent direction, a search stamp that replaces clearing them), the indexed heap
-// with keys [g + h, h] (ties go to the deeper vertex). updateCells has nothing to keep:
-// replan() is a new search to the last goal.
+// A* on the shared graph and cost model: the baseline and the cross-check of D* Lite. One flat
+// array of nodes (g, heap handle, a tag: search number, closed bit, parent direction; the
+// search number replaces clearing the array), the indexed heap with keys [g + h, h] (ties go
+// to the vertex nearer the goal). Every plan() re-reads the costmap (a search from scratch),
+// so updateCells has nothing to do; replan() is a new search to the last goal.
 
 #include "amr/planning/indexed_heap.hpp"
 #include "amr/planning/planner.hpp"
@@ -22,12 +23,16 @@ class AStar final : public Planner {
   const GridGraph& graph() const override { return graph_; }
 
  private:
+  struct Node {
+    float g = kInfinity;
+    std::uint32_t handle = 0;
+    std::uint32_t tag = 0;  // search << 4 | closed << 3 | direction from the parent
+  };
+
   GridGraph graph_;
-  std::vector<float> g_;
-  std::vector<std::uint32_t> stamp_;  // == open_stamp_: g valid; == open_stamp_ + 1: closed
-  std::vector<std::uint8_t> parent_;  // direction from the parent
-  IndexedHeap open_;
-  std::uint32_t open_stamp_ = 0;
+  std::vector<Node> nodes_;
+  IndexedHeap<Node> open_;
+  std::uint32_t search_ = 0;
   bool has_goal_ = false;
   grid::Cell goal_;
 };

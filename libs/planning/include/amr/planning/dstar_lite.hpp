@@ -3,8 +3,9 @@
 // D* Lite, the optimized version (Koenig and Likhachev 2002, figure 4; thesis figure 4.1):
 // a backward search from the goal whose g and rhs values survive between calls, so after
 // costmap changes only the affected part is repaired. k_m keeps the queue's keys lower bounds
-// while the start moves. State in flat arrays: g and rhs (float), the indexed heap's handle and
-// entries; no hashing.
+// while the start moves. State in flat arrays: one node per vertex (g and rhs as float, the
+// indexed heap's handle: 12 bytes), the graph's factors (4 bytes), the heap's entries; no
+// hashing. plan() re-reads the whole costmap; replan() applies the cells given to updateCells.
 //
 // Edges leave a cell only if it can be entered, except the start (the robot may stand in an
 // inscribed or unknown cell): cells that cannot be entered never join the search.
@@ -26,23 +27,29 @@ class DStarLite final : public Planner {
   const GridGraph& graph() const override { return graph_; }
 
  private:
-  Key calculateKey(CellIndex u) const;
+  Key calculateKey(CellIndex u, std::uint32_t x, std::uint32_t y) const;  // (x, y) padded
   bool hasEdgesOut(CellIndex u) const { return u == start_ || graph_.enterable(u); }
   float minSuccessor(CellIndex u) const;  // min over succ (c(u, s') + g(s'))
   void recomputeRhs(CellIndex u);
-  void updateQueue(CellIndex u);  // the optimized UpdateVertex: queue membership and key
+  // The optimized UpdateVertex: queue membership and key.
+  void updateQueue(CellIndex u, std::uint32_t x, std::uint32_t y);
   void updateVertex(CellIndex u) {
     recomputeRhs(u);
-    updateQueue(u);
+    updateQueue(u, graph_.px(u), graph_.py(u));
   }
   std::size_t computeShortestPath();
   PlanResult extractPath(std::size_t expansions) const;
 
+  struct Node {
+    float g = kInfinity;
+    float rhs = kInfinity;
+    std::uint32_t handle = 0;
+  };
+
   GridGraph graph_;
-  std::vector<float> g_;
-  std::vector<float> rhs_;
-  IndexedHeap open_;
-  std::vector<CellIndex> pending_;  // changed cells not yet applied
+  std::vector<Node> nodes_;
+  IndexedHeap<Node> open_;
+  std::vector<grid::Cell> pending_;  // changed cells not yet applied
   CellIndex start_ = kNoCell;
   CellIndex goal_ = kNoCell;
   std::uint32_t start_x_ = 0;

@@ -43,6 +43,9 @@ inline constexpr std::array<int, 8> kDirY = {0, 0, 1, -1, 1, -1, -1, 1};
 inline constexpr std::array<float, 8> kStep = {1.0F,   1.0F,   1.0F,   1.0F,
                                                kSqrt2, kSqrt2, kSqrt2, kSqrt2};
 
+// The graph keeps the factor of every cell in a padded array (a border of blocked cells, so
+// neighbours need no bounds checks). Vertices are padded indices; refresh() re-reads the whole
+// costmap, refreshCell() one cell.
 class GridGraph {
  public:
   GridGraph(const costmap::Costmap& costmap, const PlannerParams& params);
@@ -52,34 +55,59 @@ class GridGraph {
   std::size_t size() const { return static_cast<std::size_t>(width_) * height_; }
   const costmap::Costmap& costmap() const { return *costmap_; }
   const PlannerParams& params() const { return params_; }
+  /// Bytes of the padded factor array.
+  std::size_t memoryBytes() const { return factors_.capacity() * sizeof(float); }
+  /// Vertices are in [0, vertexCount()) (padded indices; the border is never entered).
+  std::size_t vertexCount() const { return factors_.size(); }
+
+  void refresh();
+  void refreshCell(const grid::Cell& c) {
+    factors_[vertex(c)] = factorOfCost(costmap_->cost(c.x, c.y));
+  }
 
   bool inBounds(const grid::Cell& c) const {
     return c.x >= 0 && c.y >= 0 && c.x < width_ && c.y < height_;
   }
-  CellIndex index(const grid::Cell& c) const {
-    return static_cast<CellIndex>(c.y) * width_ + static_cast<CellIndex>(c.x);
+  /// Padded index of an in-bounds cell.
+  CellIndex vertex(const grid::Cell& c) const {
+    return static_cast<CellIndex>(c.y + 1) * stride_ + static_cast<CellIndex>(c.x + 1);
   }
-  grid::Cell cell(CellIndex i) const { return {i % width_, i / width_}; }
+  grid::Cell cell(CellIndex v) const {
+    return {static_cast<std::int64_t>(v % stride_) - 1, static_cast<std::int64_t>(v / stride_) - 1};
+  }
+  /// Padded coordinates (cell + 1) of a vertex, for the heuristic.
+  std::uint32_t px(CellIndex v) const { return v % stride_; }
+  std::uint32_t py(CellIndex v) const { return v / stride_; }
+  std::int64_t offset(int d) const { return offsets_[d]; }
+  CellIndex neighbour(CellIndex v, int d) const {
+    return static_cast<CellIndex>(static_cast<std::int64_t>(v) + offsets_[d]);
+  }
 
-  /// Factor of entering the cell (>= 1), infinity when it cannot be entered.
-  float factor(CellIndex i) const { return factor_[cells()[i]]; }
-  bool enterable(CellIndex i) const { return factor(i) != kInfinity; }
-  /// Cost of the move from (x, y) in direction d; infinity if there is no such edge (off the
-  /// grid, target not enterable, a corner cut).
-  float edgeCost(std::uint32_t x, std::uint32_t y, int d) const {
-    const std::int64_t nx = static_cast<std::int64_t>(x) + kDirX[d];
-    const std::int64_t ny = static_cast<std::int64_t>(y) + kDirY[d];
-    if (nx < 0 || ny < 0 || nx >= width_ || ny >= height_) return kInfinity;
-    const std::uint8_t* c = cells();
-    const std::size_t row = static_cast<std::size_t>(ny) * width_;
-    const float f = factor_[c[row + static_cast<std::size_t>(nx)]];
+  /// The factor of entering a cell of this cost (>= 1), infinity when it cannot be entered.
+  float factorOfCost(std::uint8_t cost) const { return lut_[cost]; }
+  bool enterableCost(std::uint8_t cost) const { return lut_[cost] != kInfinity; }
+  float factor(CellIndex v) const { return factors_[v]; }
+  bool enterable(CellIndex v) const { return factors_[v] != kInfinity; }
+  /// Whether both cells beside the diagonal move from v in direction d (>= 4) can be entered
+  /// (the same two cells for the move back).
+  bool diagonalOpen(CellIndex v, int d) const {
+    const float* f = factors_.data();
+    return f[static_cast<std::int64_t>(v) + kDirX[d]] != kInfinity &&
+           f[static_cast<std::int64_t>(v) + kDirY[d] * static_cast<std::int64_t>(stride_)] !=
+               kInfinity;
+  }
+  /// Cost of the move from v in direction d; infinity if there is no such edge (target not
+  /// enterable or off the grid, a corner cut).
+  float edgeCost(CellIndex v, int d) const {
+    const float* f = factors_.data();
+    const float target = f[neighbour(v, d)];
     if (d >= 4 &&
-        (factor_[c[static_cast<std::size_t>(y) * width_ + static_cast<std::size_t>(nx)]] ==
-             kInfinity ||
-         factor_[c[row + x]] == kInfinity)) {
+        (f[static_cast<std::int64_t>(v) + kDirX[d]] == kInfinity ||
+         f[static_cast<std::int64_t>(v) + kDirY[d] * static_cast<std::int64_t>(stride_)] ==
+             kInfinity)) {
       return kInfinity;
     }
-    return kStep[d] * f;
+    return kStep[d] * target;
   }
   /// Octile distance in cells: a lower bound of every path cost (consistent).
   static float heuristic(std::uint32_t ax, std::uint32_t ay, std::uint32_t bx, std::uint32_t by) {
@@ -91,13 +119,14 @@ class GridGraph {
   }
 
  private:
-  const std::uint8_t* cells() const { return costmap_->data().data(); }
-
   const costmap::Costmap* costmap_;
   PlannerParams params_;
   std::uint32_t width_;
   std::uint32_t height_;
-  std::array<float, 256> factor_{};
+  std::uint32_t stride_;
+  std::array<float, 256> lut_{};
+  std::array<std::int64_t, 8> offsets_{};
+  std::vector<float> factors_;
 };
 
 }  // namespace amr::planning

@@ -1,10 +1,12 @@
 #pragma once
 
-// Indexed binary min-heap over cell indices: insert, update (either way), remove, pop, in
-// O(log n), with the handles (each cell's place in the heap) in one flat array. Membership is
-// checked against the heap itself (handle < size and the entry names the cell), so starting a
-// new search is clear() alone: the handle array is never reset.
+// Indexed binary min-heap over vertices: insert, update (either way), remove, pop, in
+// O(log n). The handles (each vertex's place in the heap) live in the planner's flat array of
+// per-vertex nodes (member `handle`, next to g and rhs: one cache line per vertex). Membership
+// is checked against the heap itself (handle < size and the entry names the vertex), so a new
+// search is clear() alone: handles are never reset.
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -14,32 +16,38 @@
 
 namespace amr::planning {
 
-/// Lexicographic two-part key (D* Lite's [k1, k2]; A* uses [f, h]).
+/// Lexicographic two-part key (D* Lite's [k1, k2]; A* uses [f, h]). Both parts are >= 0 (or
+/// +inf, never NaN), whose IEEE bit patterns order as the values do, so the comparison is one
+/// unsigned 64-bit compare without branches.
 struct Key {
   float k1 = kInfinity;
   float k2 = kInfinity;
-  bool operator<(const Key& o) const { return k1 < o.k1 || (k1 == o.k1 && k2 < o.k2); }
+  std::uint64_t packed() const {
+    return (static_cast<std::uint64_t>(std::bit_cast<std::uint32_t>(k1)) << 32U) |
+           std::bit_cast<std::uint32_t>(k2);
+  }
+  bool operator<(const Key& o) const { return packed() < o.packed(); }
 };
 
+template <typename Node>
 class IndexedHeap {
  public:
+  explicit IndexedHeap(std::vector<Node>& nodes) : nodes_(&nodes) {}
+
   struct Entry {
     Key key;
     CellIndex cell = kNoCell;
   };
 
-  void resize(std::size_t cells) { handle_.assign(cells, 0); }
   void reserve(std::size_t entries) { heap_.reserve(entries); }
   void clear() { heap_.clear(); }
   bool empty() const { return heap_.empty(); }
   std::size_t size() const { return heap_.size(); }
-  /// Bytes held (handles and entries' capacity).
-  std::size_t memoryBytes() const {
-    return handle_.capacity() * sizeof(std::uint32_t) + heap_.capacity() * sizeof(Entry);
-  }
+  /// Bytes held by the entries (the handles are counted with the nodes).
+  std::size_t memoryBytes() const { return heap_.capacity() * sizeof(Entry); }
 
   bool contains(CellIndex cell) const {
-    const std::uint32_t h = handle_[cell];
+    const std::uint32_t h = handle(cell);
     return h < heap_.size() && heap_[h].cell == cell;
   }
   const Entry& top() const { return heap_.front(); }
@@ -50,7 +58,7 @@ class IndexedHeap {
   }
   /// New key for a cell in the heap.
   void update(CellIndex cell, const Key& key) {
-    const std::uint32_t h = handle_[cell];
+    const std::uint32_t h = handle(cell);
     const bool up = key < heap_[h].key;
     heap_[h].key = key;
     if (up) {
@@ -67,7 +75,7 @@ class IndexedHeap {
     }
   }
   void pop() { removeAt(0); }
-  void remove(CellIndex cell) { removeAt(handle_[cell]); }
+  void remove(CellIndex cell) { removeAt(handle(cell)); }
 
  private:
   void removeAt(std::uint32_t h) {
@@ -76,7 +84,7 @@ class IndexedHeap {
     if (h != last) {
       const Key old = heap_[h].key;
       heap_[h] = heap_[last];
-      handle_[heap_[h].cell] = h;
+      handle(heap_[h].cell) = h;
       heap_.pop_back();
       if (heap_[h].key < old) {
         siftUp(h);
@@ -86,7 +94,7 @@ class IndexedHeap {
     } else {
       heap_.pop_back();
     }
-    handle_[gone] = kNoCell;
+    handle(gone) = kNoCell;
   }
   void siftUp(std::uint32_t h) {
     const Entry e = heap_[h];
@@ -94,11 +102,11 @@ class IndexedHeap {
       const std::uint32_t parent = (h - 1) / 2;
       if (!(e.key < heap_[parent].key)) break;
       heap_[h] = heap_[parent];
-      handle_[heap_[h].cell] = h;
+      handle(heap_[h].cell) = h;
       h = parent;
     }
     heap_[h] = e;
-    handle_[e.cell] = h;
+    handle(e.cell) = h;
   }
   void siftDown(std::uint32_t h) {
     const Entry e = heap_[h];
@@ -109,15 +117,18 @@ class IndexedHeap {
       if (child + 1 < n && heap_[child + 1].key < heap_[child].key) ++child;
       if (!(heap_[child].key < e.key)) break;
       heap_[h] = heap_[child];
-      handle_[heap_[h].cell] = h;
+      handle(heap_[h].cell) = h;
       h = child;
     }
     heap_[h] = e;
-    handle_[e.cell] = h;
+    handle(e.cell) = h;
   }
 
+  std::uint32_t& handle(CellIndex cell) { return (*nodes_)[cell].handle; }
+  std::uint32_t handle(CellIndex cell) const { return (*nodes_)[cell].handle; }
+
   std::vector<Entry> heap_;
-  std::vector<std::uint32_t> handle_;
+  std::vector<Node>* nodes_;
 };
 
 }  // namespace amr::planning
