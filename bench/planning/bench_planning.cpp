@@ -2,18 +2,19 @@
 // Maps of 1000 x 1000 cells: random lethal cells (10 %, 20 %), rooms (10 x 10 rooms with
 // doors, inflated walls), a maze (corridors 16 cells wide, inflated walls). Start near one
 // corner, goal near the opposite one.
-// - Initial plan: D* Lite's plan() (from scratch) and A*'s, the median of 3 runs each.
+// - Initial plan: D* Lite's plan() (from scratch) and A*'s, the median of 5 runs each.
+// Times are the thread's CPU time (the machine is shared).
 // - 50 steps: the robot moves 3 cells along its current path, then a 5 x 5 lethal block is put
 //   on the path 40 cells ahead of it and the block of the step before is taken away; D* Lite
 //   gets updateCells(those 50 cells) + replan(robot),
 //   A* plans from scratch. Median and p90 over the steps; the two costs are compared each step.
 // Usage: amr_bench_planning [--seed N]
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <numeric>
 #include <random>
 #include <string>
@@ -139,8 +140,12 @@ cm::Costmap mazeMap(std::mt19937& rng) {
   return m;
 }
 
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+// CPU time of this thread: the machine is shared with builds, and wall time then mostly
+// measures the scheduler.
+double threadMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -175,13 +180,13 @@ Row run(const std::string& name, cm::Costmap map) {
   std::vector<double> d_times;
   pl::PlanResult a;
   pl::PlanResult d;
-  for (int rep = 0; rep < 3; ++rep) {
-    auto t0 = std::chrono::steady_clock::now();
+  for (int rep = 0; rep < 5; ++rep) {
+    double t0 = threadMs();
     a = astar.plan(kStart, kGoal);
-    a_times.push_back(msSince(t0));
-    t0 = std::chrono::steady_clock::now();
+    a_times.push_back(threadMs() - t0);
+    t0 = threadMs();
     d = dstar.plan(kStart, kGoal);
-    d_times.push_back(msSince(t0));
+    d_times.push_back(threadMs() - t0);
   }
   row.astar_initial_ms = percentile(a_times, 0.5);
   row.dstar_initial_ms = percentile(d_times, 0.5);
@@ -218,14 +223,14 @@ Row run(const std::string& name, cm::Costmap map) {
         changed.push_back(c);
       }
     }
-    auto t0 = std::chrono::steady_clock::now();
+    double t0 = threadMs();
     dstar.updateCells(changed);
     d = dstar.replan(robot);
-    row.dstar_ms.push_back(msSince(t0));
+    row.dstar_ms.push_back(threadMs() - t0);
     row.dstar_exp.push_back(static_cast<double>(d.expansions));
-    t0 = std::chrono::steady_clock::now();
+    t0 = threadMs();
     a = astar.plan(robot, kGoal);
-    row.astar_ms.push_back(msSince(t0));
+    row.astar_ms.push_back(threadMs() - t0);
     if (a.ok() != d.ok()) {
       ++row.failed;
       break;
