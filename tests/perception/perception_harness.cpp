@@ -83,6 +83,8 @@ void PerceptionStage::onStep(const harness::StepOutput& step, harness::Harness& 
   f.odom = pose;
   f.tracks = tracker.update(window.costmap(), pose, stamp);
   update_time += std::chrono::steady_clock::now() - t0;
+  f.all_tracks = tracker.tracks();
+  f.detections = tracker.detections();
 
   // The true robot pose at the stamp (the step at or before it).
   auto it = std::upper_bound(true_poses_.begin(), true_poses_.end(), stamp,
@@ -90,6 +92,7 @@ void PerceptionStage::onStep(const harness::StepOutput& step, harness::Harness& 
   const Pose2 truth_robot =
       it == true_poses_.begin() ? true_poses_.front().second : (it - 1)->second;
   f.true_twist = h.world().truth().twist_body;
+  f.true_pose = truth_robot;
   const Pose2 map_to_odom = truth_robot * pose.inverse();  // odom = map_to_odom^-1 * map
   const Pose2 odom_from_map = map_to_odom.inverse();
   const double c = std::cos(odom_from_map.yaw);
@@ -102,6 +105,14 @@ void PerceptionStage::onStep(const harness::StepOutput& step, harness::Harness& 
                        {c * st.velocity_mps.x() - s * st.velocity_mps.y(),
                         s * st.velocity_mps.x() + c * st.velocity_mps.y()},
                        {st.pose.x, st.pose.y}});
+  }
+  // Debugging: AMR_PERCEPTION_DUMP=<dir> writes the picture of every frame with a moving track.
+  if (const char* dump = std::getenv("AMR_PERCEPTION_DUMP"); dump != nullptr) {
+    const bool any = std::any_of(f.tracks.begin(), f.tracks.end(),
+                                 [](const perception::Track& t) { return t.moving; });
+    if (any)
+      writeDocImage(window.costmap(), tracker.background().foreground(), f,
+                    std::string(dump) + "/" + std::to_string(f.t_ns / 10000000) + ".png");
   }
   frames.push_back(std::move(f));
   if (take_snapshot) {

@@ -35,9 +35,12 @@ struct TruthObstacle {
 
 struct Frame {
   std::int64_t t_ns = 0;
-  geometry::Pose2 odom;                   // robot, odom frame
-  geometry::Twist2 true_twist;            // robot, body frame
-  std::vector<perception::Track> tracks;  // confirmed
+  geometry::Pose2 odom;                       // robot, odom frame
+  geometry::Twist2 true_twist;                // robot, body frame
+  geometry::Pose2 true_pose;                  // robot, map frame (at the stamp)
+  std::vector<perception::Track> tracks;      // confirmed
+  std::vector<perception::Track> all_tracks;  // tentative ones too (for traces)
+  std::vector<perception::Detection> detections;
   std::vector<TruthObstacle> truth;
 };
 

@@ -6,7 +6,9 @@
 // - False "moving" tracks: corridor_static driven end to end at 0.5 m/s, turns in place at 1 rad/s.
 // - Identities: two people passing each other, 10 seeds.
 // AMR_WRITE_DOC_IMAGES=1 writes docs/img/perception_tracks.png; AMR_PERCEPTION_TRACE=<case>
-// (e.g. acrosss1.000000, alongd0.500000, people3) prints a case's frames.
+// (e.g. acrosss1.000000, alongd0.500000, people3, static) prints a case's frames (static: the
+// ids flagged moving); AMR_PERCEPTION_DUMP=<dir> writes the picture of each frame with a moving
+// track.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -129,6 +131,13 @@ void trace(const std::vector<Frame>& frames) {
       std::printf(" #%llu%s %.2f %.2f v %.2f %.2f", static_cast<unsigned long long>(t.id),
                   t.moving ? "m" : "", t.position_m.x(), t.position_m.y(), t.velocity_mps.x(),
                   t.velocity_mps.y());
+    std::printf("\n    all:");
+    for (const auto& t : f.all_tracks)
+      std::printf(" #%llu%s h%d m%d %.2f %.2f", static_cast<unsigned long long>(t.id),
+                  t.confirmed ? "c" : "", t.hits, t.misses, t.position_m.x(), t.position_m.y());
+    std::printf("\n    det:");
+    for (const auto& d : f.detections)
+      std::printf(" %.2f %.2f r %.2f", d.position_m.x(), d.position_m.y(), d.radius_m);
     std::printf("\n");
   }
 }
@@ -151,10 +160,9 @@ struct AccuracyCase {
 // corridor over about 3 m of it. The robot stands at (6.2, 0), or drives to and fro between x 6.0
 // and 7.0 at 0.5 m/s. Along: the box comes along the corridor's north half towards the robot (on
 // the south half) and passes it; the robot stands at x 4 or drives east from x 2 at 0.5 m/s.
-// DISABLED_ until every case meets the bound: across at 1.0 m/s standing (RMS v 0.126: the
-// filter still carries the velocity it learnt while the box came out of the door, partly hidden
-// by a jamb) and along at 1.0 m/s standing (0.107) do not yet (docs/perception.md, Moving
-// obstacles). Run it with --gtest_also_run_disabled_tests to print the table.
+// DISABLED_ until every case meets the bound: along at 1.0 m/s standing (RMS v 0.105: the
+// measurement is biased while the box passes beside the robot) does not yet (docs/perception.md,
+// Moving obstacles). Run it with --gtest_also_run_disabled_tests to print the table.
 TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
   std::printf(
       "moving box 0.5 x 0.5 m, local window 6 m, lidars merged; errors 1 s after a track's "
@@ -245,7 +253,9 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
 // corridor_static driven end to end (x 1 -> 27) at 0.5 m/s, weaving past its four static
 // obstacles, with a full turn in place at 1 rad/s at x 4, 12.5, 18 and 24. Every track flagged
 // "moving" is false (nothing moves); counted once per id.
-// DISABLED_: 67 ids flagged moving in 1.31 min (docs/perception.md, Moving obstacles).
+// DISABLED_: 8 ids flagged moving in 1.31 min (bound 1.31): wall stretches whose returns
+// change from sparse (grazing) to dense as the robot comes nearer (docs/perception.md, Moving
+// obstacles). AMR_PERCEPTION_TRACE=static lists them and the odometry's drift.
 TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerMinute) {
   Harness h(
       config(std::filesystem::path(AMR_SOURCE_DIR) / "config/scenarios/corridor_static.yaml", 1));
@@ -296,6 +306,57 @@ TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerM
       confirmed.insert(t.id);
       if (t.moving) moving.insert(t.id);
     }
+  if (traceRequested("static")) {
+    // Per id flagged moving: where and when it was born and first flagged, how far it travelled,
+    // the nearest scenario obstacle, and whether the robot was turning.
+    struct Life {
+      const Frame* born = nullptr;
+      const Frame* flagged = nullptr;
+      Eigen::Vector2d p0, p1, pf;
+      double vmax = 0.0;
+      int frames = 0;
+    };
+    std::map<std::uint64_t, Life> lives;
+    for (const Frame& f : stage->frames)
+      for (const auto& t : f.tracks) {
+        Life& l = lives[t.id];
+        if (l.born == nullptr) {
+          l.born = &f;
+          l.p0 = t.position_m;
+        }
+        if (t.moving && l.flagged == nullptr) {
+          l.flagged = &f;
+          l.pf = t.position_m;
+        }
+        l.p1 = t.position_m;
+        l.vmax = std::max(l.vmax, t.velocity_mps.norm());
+        ++l.frames;
+      }
+    // How fast a static point 1.5 m beside the robot moves in odom (the odometry's error).
+    for (std::size_t i = 7; i < stage->frames.size(); i += 7) {
+      const Frame& a = stage->frames[i - 7];
+      const Frame& b = stage->frames[i];
+      const Pose2 pa = a.odom * a.true_pose.inverse();  // odom_from_map
+      const Pose2 pb = b.odom * b.true_pose.inverse();
+      const Pose2 q = a.true_pose * Pose2{0.0, 1.5, 0.0};
+      const Eigen::Vector2d dq = (pb * q).translation() - (pa * q).translation();
+      std::printf("  drift t %.1f wz %.2f: %.3f m/s\n", 1e-9 * b.t_ns, b.true_twist.wz,
+                  dq.norm() / (1e-9 * (b.t_ns - a.t_ns)));
+    }
+    for (const auto& [id, l] : lives) {
+      if (l.flagged == nullptr) continue;
+      double near = 1e9;
+      for (const auto& o : l.flagged->truth)
+        near = std::min(near, (o.position_m - l.pf).norm());
+      const Eigen::Vector2d rel = l.pf - l.flagged->odom.translation();
+      std::printf(
+          "  #%llu born %.2f flagged %.2f at %.2f %.2f (rel %.2f %.2f) robot wz %.2f vx %.2f "
+          "| net %.2f vmax %.2f frames %d nearest obstacle %.2f\n",
+          static_cast<unsigned long long>(id), 1e-9 * l.born->t_ns, 1e-9 * l.flagged->t_ns,
+          l.pf.x(), l.pf.y(), rel.x(), rel.y(), l.flagged->true_twist.wz, l.flagged->true_twist.vx,
+          (l.p1 - l.p0).norm(), l.vmax, l.frames, near);
+    }
+  }
   const double minutes = driven_s / 60.0;
   std::printf(
       "corridor_static driven x 1 -> %.1f at 0.5 m/s with 4 full turns at 1 rad/s: %.2f min of "
@@ -312,8 +373,7 @@ TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerM
 // of the standing robot, B 0.85 s after A, so they come within ~0.6 m of each other. Around the
 // span where they are closer than 1 m: the confirmed track nearest each person (within 0.4 m)
 // just before it and just after it must be the same, and the two different.
-// DISABLED_: 2 of 10 (A's track is lost when B hides it; docs/perception.md, Moving obstacles).
-TEST(PerceptionSim, DISABLED_TwoPeopleCrossingKeepTheirTracks) {
+TEST(PerceptionSim, TwoPeopleCrossingKeepTheirTracks) {
   const char* body =
       "start: {x: 2.3, y: 2.6, yaw: 0.0}\nobstacles:\n"
       "  - name: a\n    shape: {type: cylinder, radius_m: 0.25, height_m: 1.7}\n"

@@ -172,6 +172,33 @@ TEST(BackgroundSubtractor, CellsFirstSeenAreBackgroundWhenUnknownBefore) {
   EXPECT_GT(count(all.foreground()), 9);
 }
 
+TEST(BackgroundSubtractor, AStaticObjectHiddenLongerThanTheSlowTimeConstantStaysBackground) {
+  // A box in view from the start (background), then unknown for 6 s (hidden, or in a blocked
+  // sector while the robot turns), then seen again: unknown is no evidence of free, so the
+  // background keeps it. Decaying unknown cells as free would make all of it foreground.
+  const std::vector<Disc> box = {{{1.0, 1.0}, 0.25}};
+  for (const bool hold : {true, false}) {
+    BackgroundParams p;
+    BackgroundSubtractor bs(p);
+    std::int64_t t = 0;
+    for (int k = 0; k < 20; ++k)
+      bs.update(window(0, 0, 40, 40, box), t += 100 * kMs);
+    cm::Costmap hidden = window(0, 0, 40, 40, {});
+    for (int y = 10; y < 30; ++y)
+      for (int x = 10; x < 30; ++x)
+        hidden.setCost(x, y, cm::kNoInformation);
+    for (int k = 0; k < 60; ++k) {
+      // Without the hold the hidden cells would be learnt as free: mimic it with free frames.
+      bs.update(hold ? hidden : window(0, 0, 40, 40, {}), t += 100 * kMs);
+    }
+    bs.update(window(0, 0, 40, 40, box), t += 100 * kMs);
+    if (hold)
+      EXPECT_EQ(count(bs.foreground()), 0);
+    else
+      EXPECT_GT(count(bs.foreground()), 20);  // the same box after 6 s seen free: foreground
+  }
+}
+
 TEST(BackgroundParams, ValidateNamesTheProblem) {
   BackgroundParams p;
   EXPECT_TRUE(p.validate().empty());
@@ -221,6 +248,7 @@ TEST(BlobDetector, EachFilterRemovesWhatItShould) {
   none.filter_by_area = false;
   none.filter_by_inertia = false;
   none.max_radius_m = 5.0;
+  none.max_depth_ratio = 0.0;  // filled shapes, not lidar outlines
   auto all = detect(m, none);
   EXPECT_TRUE(has(all, 1.025, 2.525));
   EXPECT_TRUE(has(all, 2.6, 2.525));
@@ -292,6 +320,37 @@ TEST(BlobDetector, ASquareSeenFromOneSideIsMeasuredAtItsCentre) {
   EXPECT_NEAR(out[0].radius_m, 0.5 * 0.5 * (std::cos(0.3) + std::sin(0.3)) * 1.1, 0.06);
 }
 
+TEST(BlobDetector, AnOutlineDeepAlongTheLineOfSightIsAWallSeenAtAGrazingAngle) {
+  // A 0.8 m line of cells seen from (0, 0): along the line of sight (a wall at a grazing angle)
+  // it is refused, across it (a face seen head-on) it is kept.
+  cm::CostmapGeometry g = maskGeometry();
+  g.origin_x_m = 0.0;
+  g.origin_y_m = -2.5;
+  const Eigen::Vector2d sensor(0.0, 0.0);
+  const auto detectLine = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double ratio) {
+    cm::Costmap c(g, 0);
+    for (double s = 0.0; s <= 1.0; s += 0.01) {
+      const Eigen::Vector2d q = a + s * (b - a);
+      const auto cell = c.worldToCell(q.x(), q.y());
+      if (cell) c.setCost(cell->x, cell->y, 255);
+    }
+    cv::Mat m(static_cast<int>(g.height), static_cast<int>(g.width), CV_8U, c.data().data());
+    BlobParams p;
+    p.max_depth_ratio = ratio;
+    BlobDetector d(p);
+    std::vector<Detection> out;
+    d.detect(m, m, g, sensor, out);
+    return out;
+  };
+  const Eigen::Vector2d along0(2.0, 0.3);
+  const Eigen::Vector2d along1(2.8, 0.4);  // ~7 degrees off the line of sight
+  EXPECT_TRUE(detectLine(along0, along1, 1.0).empty());
+  ASSERT_EQ(detectLine(along0, along1, 0.0).size(), 1U);  // the test off: detected
+  const auto across = detectLine({2.5, -0.4}, {2.5, 0.4}, 1.0);
+  ASSERT_EQ(across.size(), 1U);
+  EXPECT_LT(across[0].depth_m, 0.5 * across[0].radius_m);
+}
+
 TEST(TrackFilter, ConvergesWithUnevenTimeStepsAndReportsItsCovariance) {
   TrackFilterParams p;
   p.measurement_std_m = 0.03;
@@ -345,6 +404,7 @@ ObstacleTrackerParams trackerParams() {
   ObstacleTrackerParams p;
   p.tracks.confirm_hits = 3;
   p.tracks.max_misses = 4;
+  p.blobs.max_depth_ratio = 0.0;  // filled discs, not lidar outlines
   return p;
 }
 
@@ -415,6 +475,60 @@ TEST(ObstacleTracker, TwoDiscsKeepTheirIdsAndASingleFalseBlobIsNeverConfirmed) {
     }
   }
   EXPECT_NE(id_a, id_b);
+}
+
+TEST(ObstacleTracker, ASilhouetteThatJumpsButDoesNotTravelIsNotMoving) {
+  // A static object whose silhouette's centre jumps by 0.15 m (the faces in view change) and
+  // back: its filter briefly shows a velocity, but the track has not travelled.
+  for (const double min_travel : {0.25, 0.0}) {
+    ObstacleTrackerParams p = trackerParams();
+    p.tracks.min_moving_displacement_m = min_travel;
+    ObstacleTracker tr(p);
+    std::int64_t t = 0;
+    bool any_moving = false;
+    for (int k = 0; k < 30; ++k) {
+      std::vector<Disc> d;
+      const double x = (k / 6) % 2 == 0 ? 1.0 : 1.15;
+      if (k > 0) d.push_back({{x, 1.0}, 0.2});
+      for (const auto& tk :
+           tr.update(window(-3.0, -3.0, 120, 120, d), {0.0, 0.0, 0.0}, t += 100 * kMs))
+        any_moving = any_moving || tk.moving;
+    }
+    EXPECT_EQ(any_moving, min_travel == 0.0) << min_travel;
+  }
+}
+
+TEST(ObstacleTracker, AConfirmedTrackTakesItsDetectionBeforeANearerTentativeOne) {
+  // A disc tracked at 0.5 m/s is hidden for two frames while clutter appears 0.3 m ahead of
+  // it (a tentative track). When the disc is seen again 0.15 m behind the clutter's track and
+  // 0.2 m from its own prediction, its confirmed track keeps it: the identity survives.
+  ObstacleTracker tr(trackerParams());
+  std::int64_t t = 0;
+  Eigen::Vector2d pos(-1.0, 0.5);
+  std::uint64_t id = 0;
+  for (int k = 0; k < 12; ++k) {
+    pos.x() += 0.05;
+    const auto out = tr.update(
+        window(-3.0, -3.0, 120, 120, k == 0 ? std::vector<Disc>{} : std::vector<Disc>{{pos, 0.2}}),
+        {0.0, 0.0, 0.0}, t += 100 * kMs);
+    if (!out.empty()) id = out.front().id;
+  }
+  ASSERT_NE(id, 0U);
+  // Hidden: the track coasts to pos + 0.1; clutter at pos + 0.45 (outside its gate).
+  const Eigen::Vector2d clutter = pos + Eigen::Vector2d(0.45, 0.0);
+  pos.x() += 0.05;
+  tr.update(window(-3.0, -3.0, 120, 120, {{clutter, 0.2}}), {0.0, 0.0, 0.0}, t += 100 * kMs);
+  pos.x() += 0.05;
+  tr.update(window(-3.0, -3.0, 120, 120, {{clutter, 0.2}}), {0.0, 0.0, 0.0}, t += 100 * kMs);
+  ASSERT_EQ(tr.tracks().size(), 2U);
+  // Seen again at the predicted position + 0.2 m, 0.1 m from the clutter's track.
+  pos.x() += 0.05;
+  const Eigen::Vector2d seen = pos + Eigen::Vector2d(0.2, 0.0);
+  const auto out =
+      tr.update(window(-3.0, -3.0, 120, 120, {{seen, 0.2}}), {0.0, 0.0, 0.0}, t += 100 * kMs);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_EQ(out[0].id, id);
+  EXPECT_EQ(tr.tracks().size(), 1U);  // the clutter's tentative track missed: dropped
 }
 
 TEST(ObstacleTracker, AStaticBlobIsNotMovingAndInvalidFramesChangeNothing) {

@@ -34,6 +34,8 @@ std::vector<std::string> BackgroundParams::validate() const {
     e.emplace_back("min_fast_occupancy must be in [0, 1]");
   if (!finiteIn(max_slow_occupancy, 0.0, 1.0))
     e.emplace_back("max_slow_occupancy must be in [0, 1]");
+  if (background_radius_cells < 0 || background_radius_cells > 10)
+    e.emplace_back("background_radius_cells must be in [0, 10]");
   if (morph_close_cells < 0 || morph_close_cells > 10)
     e.emplace_back("morph_close_cells must be in [0, 10]");
   if (border_cells < 0) e.emplace_back("border_cells must be >= 0");
@@ -49,6 +51,8 @@ BackgroundSubtractor::BackgroundSubtractor(BackgroundParams params) : params_(pa
     const int k = 2 * params_.morph_close_cells + 1;
     kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
   }
+  const int kb = 2 * params_.background_radius_cells + 1;
+  background_kernel_ = cv::getStructuringElement(cv::MORPH_RECT, {kb, kb});
 }
 
 void BackgroundSubtractor::reset() {
@@ -144,7 +148,7 @@ FrameStatus BackgroundSubtractor::update(const costmap::Costmap& window, std::in
 
   // Foreground: occupied (fast model) where the background (slow model before this frame, with
   // its 8 neighbours) says free.
-  cv::dilate(slow_, slow_max_, cv::Mat());
+  cv::dilate(slow_, slow_max_, background_kernel_);
   cv::Mat fg_fast;
   cv::Mat bg_free;
   cv::compare(fast_, params_.min_fast_occupancy, fg_fast, cv::CMP_GT);
@@ -160,7 +164,13 @@ FrameStatus BackgroundSubtractor::update(const costmap::Costmap& window, std::in
     foreground_.colRange(std::max(0, size.width - b), size.width).setTo(0);
   }
 
-  cv::addWeighted(slow_, 1.0 - a_slow, occ_f_, a_slow, 0.0, slow_);
+  // The background learns only from cells seen in this frame: a cell unknown now (hidden
+  // behind another return, in a blocked sector sweeping past while the robot turns, out of this
+  // scan's reach) is not evidence of "free", so it keeps its value. Decaying it instead turns a
+  // wall hidden for a few seconds into foreground when it is seen again.
+  cv::addWeighted(slow_, 1.0 - a_slow, occ_f_, a_slow, 0.0, scratch_);
+  cv::compare(known_f_, 0.5, fresh_mask_, cv::CMP_GT);
+  scratch_.copyTo(slow_, fresh_mask_);
   // Knowledge: a cell once known stays known (the obstacle layer keeps what it saw).
   cv::max(known_, known_f_, known_);
   cv::threshold(known_, known_, 0.999, 1.0, cv::THRESH_BINARY);

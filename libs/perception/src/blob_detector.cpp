@@ -48,6 +48,8 @@ std::vector<std::string> BlobParams::validate() const {
     e.emplace_back("min_distance_between_blobs_m must be finite and >= 0");
   if (!(std::isfinite(max_radius_m) && max_radius_m > 0.0))
     e.emplace_back("max_radius_m must be finite and > 0");
+  if (!(std::isfinite(max_depth_ratio) && max_depth_ratio >= 0.0))
+    e.emplace_back("max_depth_ratio must be finite and >= 0");
   return e;
 }
 
@@ -179,6 +181,7 @@ void BlobDetector::detect(const cv::Mat& foreground, const cv::Mat& occupied,
     u.normalize();
     const Eigen::Vector2d v(-u.y(), u.x());
     double front = std::numeric_limits<double>::infinity();
+    double back = -std::numeric_limits<double>::infinity();
     double lat_min = std::numeric_limits<double>::infinity();
     double lat_max = -std::numeric_limits<double>::infinity();
     for (int y = 0; y < d.labels.rows; ++y) {
@@ -188,6 +191,7 @@ void BlobDetector::detect(const cv::Mat& foreground, const cv::Mat& occupied,
         if (lrow[x] != l || orow[x] == 0) continue;
         const Eigen::Vector2d p = centre(x, y) - sensor_m;
         front = std::min(front, u.dot(p));
+        back = std::max(back, u.dot(p));
         lat_min = std::min(lat_min, v.dot(p));
         lat_max = std::max(lat_max, v.dot(p));
       }
@@ -195,6 +199,9 @@ void BlobDetector::detect(const cv::Mat& foreground, const cv::Mat& occupied,
     // The extreme returns lie inside their cells: the silhouette spans one cell more.
     det.radius_m = 0.5 * (lat_max - lat_min + res);
     if (det.radius_m > params_.max_radius_m) continue;
+    det.depth_m = back - front + res;
+    if (params_.max_depth_ratio > 0.0 && det.depth_m > params_.max_depth_ratio * 2.0 * det.radius_m)
+      continue;
     det.sensor_m = sensor_m;
     det.sight = u;
     det.front_m = front;

@@ -42,6 +42,8 @@ std::vector<std::string> TrackerParams::validate() const {
     e.emplace_back("moving_speed_mps must be finite and >= 0");
   if (!(std::isfinite(moving_chi2) && moving_chi2 >= 0.0))
     e.emplace_back("moving_chi2 must be finite and >= 0");
+  if (!(std::isfinite(min_moving_displacement_m) && min_moving_displacement_m >= 0.0))
+    e.emplace_back("min_moving_displacement_m must be finite and >= 0");
   if (!(std::isfinite(radius_smoothing) && radius_smoothing > 0.0 && radius_smoothing <= 1.0))
     e.emplace_back("radius_smoothing must be in (0, 1]");
   return e;
@@ -85,7 +87,30 @@ void ObstacleTracker::refresh(Track& track, const TrackFilter& filter) const {
   track.confirmed = track.confirmed || track.hits >= p.confirm_hits;
   const Eigen::Vector2d v = filter.velocity();
   const double chi2 = v.dot(filter.velocityCovariance().ldlt().solve(v));
-  track.moving = track.confirmed && v.norm() > p.moving_speed_mps && chi2 > p.moving_chi2;
+  bool travelled = true;
+  if (p.min_moving_displacement_m > 0.0) {
+    const Eigen::Matrix2d pp = filter.positionCovariance();
+    // Largest eigenvalue of the 2x2 position covariance.
+    const double half_tr = 0.5 * (pp(0, 0) + pp(1, 1));
+    const double det = pp(0, 0) * pp(1, 1) - pp(0, 1) * pp(1, 0);
+    const double sigma =
+        std::sqrt(std::max(0.0, half_tr + std::sqrt(std::max(0.0, half_tr * half_tr - det))));
+    travelled = (filter.position() - track.birth_position_m).norm() >
+                p.min_moving_displacement_m + 3.0 * sigma;
+  }
+  track.moving =
+      track.confirmed && v.norm() > p.moving_speed_mps && chi2 > p.moving_chi2 && travelled;
+}
+
+Eigen::Vector2d ObstacleTracker::measurement(const Track& track, const Detection& d) const {
+  const TrackerParams& p = params_.tracks;
+  // A silhouette narrower than the track's radius is partly hidden (a blocked sector, another
+  // object in front of it): its centre lies at least the track's radius behind its front. The
+  // gate uses the same measurement as the correction: an object re-emerging from behind another
+  // is seen narrow first, and its narrow silhouette's centre lies too near the sensor.
+  if (p.use_track_radius && track.hits >= p.confirm_hits && d.radius_m < track.radius_m)
+    return d.sensor_m + d.sight * (d.front_m + track.radius_m) + d.lateral_m;
+  return d.position_m;
 }
 
 void ObstacleTracker::associate() {
@@ -93,17 +118,22 @@ void ObstacleTracker::associate() {
   pairs_.clear();
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     for (std::size_t d = 0; d < detections_.size(); ++d) {
-      const Eigen::Vector2d z = detections_[d].position_m;
+      const Eigen::Vector2d z = measurement(tracks_[t], detections_[d]);
       const double dist = (z - filters_[t].position()).norm();
       if (dist > p.max_association_distance_m) continue;
       const double d2 = filters_[t].mahalanobis2(z);
       if (d2 <= p.gate_chi2 || dist <= p.min_gate_radius_m) pairs_.push_back({d2, t, d});
     }
   }
-  // Nearest first; confirmed tracks before tentative ones at equal distance.
+  // Confirmed tracks first, then tentative ones with the detections left; nearest first within
+  // each. A tentative track started by a partial silhouette of an object that was hidden (a
+  // person re-emerging from behind another) would otherwise take the detections of the object's
+  // coasting confirmed track, which then dies and hands the object a new identity.
   std::sort(pairs_.begin(), pairs_.end(), [this](const Pair& a, const Pair& b) {
-    if (a.d2 != b.d2) return a.d2 < b.d2;
-    return tracks_[a.track].confirmed && !tracks_[b.track].confirmed;
+    const bool ca = tracks_[a.track].confirmed;
+    const bool cb = tracks_[b.track].confirmed;
+    if (ca != cb) return ca;
+    return a.d2 < b.d2;
   });
   assigned_.assign(tracks_.size(), -1);
   used_.assign(detections_.size(), false);
@@ -151,12 +181,7 @@ std::vector<Track> ObstacleTracker::update(const costmap::Costmap& local_window,
     Track& track = tracks_[t];
     if (assigned_[t] >= 0) {
       const Detection& d = detections_[static_cast<std::size_t>(assigned_[t])];
-      // A silhouette narrower than the track's radius is partly hidden (a blocked sector, the
-      // edge of another return): its centre lies at least the track's radius behind its front.
-      Eigen::Vector2d z = d.position_m;
-      if (p.use_track_radius && track.hits >= p.confirm_hits && d.radius_m < track.radius_m)
-        z = d.sensor_m + d.sight * (d.front_m + track.radius_m) + d.lateral_m;
-      filters_[t].correct(z);
+      filters_[t].correct(measurement(track, d));
       ++track.hits;
       track.misses = 0;
       track.radius_m += p.radius_smoothing * (d.radius_m - track.radius_m) *
@@ -199,6 +224,7 @@ std::vector<Track> ObstacleTracker::update(const costmap::Costmap& local_window,
     track.id = next_id_++;
     track.hits = 1;
     track.radius_m = detections_[d].radius_m;
+    track.birth_position_m = detections_[d].position_m;
     track.last_detection_ns = t_ns;
     filters_.emplace_back(p.filter, detections_[d].position_m);
     refresh(track, filters_.back());

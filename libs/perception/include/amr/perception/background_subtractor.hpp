@@ -29,6 +29,11 @@ struct BackgroundParams {
   // A cell that was unknown (255) or outside the window in the previous frame starts as
   // background with its current value (it was never seen free, so nothing moved into it).
   bool unknown_starts_as_background = true;
+  // The background's neighbourhood (radius, cells): a cell is foreground only when the slow
+  // model of every cell within this radius says free. It absorbs edge jitter and the drift of
+  // static structure in odom (the odometry's error: a few cm/s, i.e. a cell or two per
+  // slow_time_constant_s); a moving object leaves it within a fraction of a second.
+  int background_radius_cells = 1;
   int morph_close_cells = 1;  // closing (radius, cells) joining fragments of one outline; 0: none
   int border_cells = 0;       // cells along the window's edge never foreground
   double max_frame_gap_s = 1.0;  // s; a longer gap (or time going back) restarts the models
@@ -81,9 +86,11 @@ class BackgroundSubtractor {
   cv::Mat valid_;  // scratch: 1 where the resampled models come from inside the old window
   cv::Mat scratch_;
   cv::Mat slow_max_;
+  cv::Mat fresh_mask_;  // scratch: cells known in this frame
   cv::Mat occupied_;
   cv::Mat foreground_;
   cv::Mat kernel_;
+  cv::Mat background_kernel_;
 };
 
 }  // namespace amr::perception

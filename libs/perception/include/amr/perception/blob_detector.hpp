@@ -42,6 +42,11 @@ struct BlobParams {
   double max_inertia_ratio = 1.0;
   double min_distance_between_blobs_m = 0.1;  // m: closer centres are one blob
   double max_radius_m = 1.0;                  // m: a larger silhouette is not one obstacle
+  // A lidar sees the faces of a compact object turned towards it: their extent along the line of
+  // sight is about half their extent across it (disc r vs 2r, a square at any yaw <= 1/2). A blob
+  // deeper than max_depth_ratio times its width (both + one cell) is a wall seen at a grazing
+  // angle, whose sparse returns flicker between frames, not an obstacle; 0: no test.
+  double max_depth_ratio = 1.0;
 
   std::vector<std::string> validate() const;
 };
@@ -58,6 +63,7 @@ struct Detection {
   Eigen::Vector2d sensor_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d sight = Eigen::Vector2d::UnitX();  // unit
   double front_m = 0.0;                              // depth of the nearest cell along sight
+  double depth_m = 0.0;  // extent of the occupied cells along sight (+ one cell)
   Eigen::Vector2d lateral_m = Eigen::Vector2d::Zero();
 };
 

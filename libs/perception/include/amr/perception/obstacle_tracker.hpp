@@ -39,6 +39,11 @@ struct TrackerParams {
   // while the robot drives is not reported as moving.
   double moving_speed_mps = 0.2;
   double moving_chi2 = 9.21;
+  // ... and the track has travelled: its distance from where it was born exceeds
+  // min_moving_displacement_m plus 3 sigma of its position (the larger axis). A static object's
+  // silhouette wobbles as the viewpoint changes (its filter then briefly shows a velocity) but
+  // does not travel; 0: no test.
+  double min_moving_displacement_m = 0.25;
   double radius_smoothing = 0.3;  // 0..1: weight of a new detection's radius
   // A confirmed track's detection narrower than its radius is re-placed with the track's radius
   // (partly hidden), and shrinks the radius at a fifth of radius_smoothing.
@@ -64,9 +69,10 @@ struct Track {
   Eigen::Matrix4d covariance = Eigen::Matrix4d::Identity();  // [x, y, vx, vy], the filter's
   bool confirmed = false;
   bool moving = false;
-  int hits = 0;        // frames with a detection
-  int misses = 0;      // frames in a row without one
-  double age_s = 0.0;  // since the first detection
+  int hits = 0;                                                // frames with a detection
+  int misses = 0;                                              // frames in a row without one
+  double age_s = 0.0;                                          // since the first detection
+  Eigen::Vector2d birth_position_m = Eigen::Vector2d::Zero();  // its first detection
   std::int64_t last_detection_ns = 0;
 };
 
@@ -100,6 +106,8 @@ class ObstacleTracker {
 
  private:
   void associate();
+  /// The position `d` measures for `track` (re-placed with the track's radius, see params).
+  Eigen::Vector2d measurement(const Track& track, const Detection& d) const;
   void refresh(Track& track, const TrackFilter& filter) const;
 
   ObstacleTrackerParams params_;
