@@ -25,6 +25,7 @@ obstacle_tracker:
       min_fast_occupancy: 0.5
       max_slow_occupancy: 0.4
       unknown_starts_as_background: true
+      background_radius_cells: 1
       morph_close_cells: 1
       border_cells: 0
       max_frame_gap_s: 1.0
@@ -38,6 +39,7 @@ obstacle_tracker:
       filter_by_inertia: false
       min_distance_between_blobs_m: 0.1
       max_radius_m: 1.0
+      max_depth_ratio: 1.0
     tracks:
       filter:
         acceleration_std_mps2: 0.5
@@ -51,6 +53,7 @@ obstacle_tracker:
       max_misses: 8
       moving_speed_mps: 0.2
       moving_chi2: 9.21
+      min_moving_displacement_m: 0.25
       radius_smoothing: 0.3
     filter_queue_size: 10
     filter_timeout_s: 0.3

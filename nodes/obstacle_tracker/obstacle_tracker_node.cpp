@@ -160,6 +160,12 @@ void ObstacleTrackerNode::declareParams(params::Registry& r, Params& p) {
              .unit = "cells",
              .min = 0.0,
              .max = 20.0});
+  b.declare("background_radius_cells", bp.background_radius_cells,
+            {.description = "foreground only where the slow model of every cell within this "
+                            "radius says free (absorbs edge jitter and odometry drift)",
+             .unit = "cells",
+             .min = 0.0,
+             .max = 20.0});
   b.declare("border_cells", bp.border_cells,
             {.description = "cells along the window's edge never foreground",
              .unit = "cells",
@@ -197,6 +203,11 @@ void ObstacleTrackerNode::declareParams(params::Registry& r, Params& p) {
              {.description = "minor / major axis of inertia (a face seen head-on is a line)"});
   bl.declare("min_inertia_ratio", lp.min_inertia_ratio, {.min = 0.0, .max = 1.0});
   bl.declare("max_inertia_ratio", lp.max_inertia_ratio, {.min = 0.0, .max = 1.0});
+  bl.declare("max_depth_ratio", lp.max_depth_ratio,
+             {.description = "a blob deeper along the line of sight than this times its width is "
+                             "a wall at a grazing angle (0: no test)",
+              .min = 0.0,
+              .max = 100.0});
   bl.declare("min_distance_between_blobs_m", lp.min_distance_between_blobs_m,
              {.description = "closer centres are one blob", .unit = "m", .min = 0.0, .max = 10.0});
   bl.declare("max_radius_m", lp.max_radius_m,
@@ -256,6 +267,12 @@ void ObstacleTrackerNode::declareParams(params::Registry& r, Params& p) {
             {.description = "... and v^T P_v^-1 v above this (2 dof; 9.21 is 99 %)",
              .min = 0.0,
              .max = 1000.0});
+  t.declare("min_moving_displacement_m", tp.min_moving_displacement_m,
+            {.description = "... and travelled farther than this plus 3 sigma of its position "
+                            "since its birth (0: no test)",
+             .unit = "m",
+             .min = 0.0,
+             .max = 100.0});
   t.declare("radius_smoothing", tp.radius_smoothing,
             {.description = "weight of a new detection's radius", .min = 0.0, .max = 1.0});
 
