@@ -1,5 +1,5 @@
 // amr: the command-line tool. Subcommands: launch, topic (list|echo|hz|pub), node list, types,
-// emulate (scout|rplidar), map save.
+// emulate (scout|rplidar), map save, plan.
 #include <signal.h>
 #include <unistd.h>
 
@@ -14,6 +14,7 @@
 #include "cli_validate.hpp"
 #include "emulate.hpp"
 #include "map_save.hpp"
+#include "plan.hpp"
 
 namespace {
 
@@ -118,6 +119,9 @@ int main(int argc, char** argv) {
   amr::cli::MapSaveOptions map_save_opts;
   CLI::App* map_save = amr::cli::addMapSave(*map, map_save_opts);
 
+  amr::cli::PlanOptions plan_opts;
+  CLI::App* plan = amr::cli::addPlan(app, plan_opts);
+
   if (reportUnknownCommand(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
@@ -136,5 +140,6 @@ int main(int argc, char** argv) {
   if (emulate_scout.app->parsed()) return emulate_scout.run();
   if (emulate_rplidar.app->parsed()) return emulate_rplidar.run();
   if (map_save->parsed()) return amr::cli::runMapSave(map_save_opts);
+  if (plan->parsed()) return amr::cli::runPlan(plan_opts);
   return 2;
 }
