@@ -22,6 +22,10 @@ amr_add_test(test_cli_map_save SOURCES test_cli_map_save.cpp DEPS amr::amr_runti
   TIMEOUT 120)
 target_include_directories(test_cli_map_save PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_cli_map_save amr)
+# `amr plan` on cim_lab and hand-made maps (issue 14).
+amr_add_test(test_cli_plan SOURCES test_cli_plan.cpp DEPS yaml-cpp TIMEOUT 120)
+target_include_directories(test_cli_plan PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_cli_plan amr)
 amr_add_test(test_node_hardening SOURCES test_node_hardening.cpp TIMEOUT 120)
 target_include_directories(test_node_hardening PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_node_hardening amr_simulator amr_scan_monitor amr_mecanum_base amr_rplidar)
