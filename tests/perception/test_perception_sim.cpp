@@ -44,6 +44,12 @@ HarnessConfig config(const std::filesystem::path& scenario, std::uint64_t seed) 
   c.seed = seed;
   c.world.camera.enabled = false;  // the tracker uses the lidars; cameras cost time only
   c.world.imu.enabled = false;
+  // Debugging (docs/perception.md, Moving obstacles): the wheel odometry's errors, to tell the
+  // tracker's failures from the odometry's.
+  if (const char* e = std::getenv("AMR_PERCEPTION_ODOM_SLIP"); e != nullptr)
+    c.world.odometry.slip_noise_std_fraction = std::atof(e);
+  if (const char* e = std::getenv("AMR_PERCEPTION_ODOM_SCALE_ERROR"); e != nullptr)
+    c.world.odometry.wheel_scale_error_std_fraction = std::atof(e);
   return c;
 }
 
@@ -253,9 +259,12 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
 // corridor_static driven end to end (x 1 -> 27) at 0.5 m/s, weaving past its four static
 // obstacles, with a full turn in place at 1 rad/s at x 4, 12.5, 18 and 24. Every track flagged
 // "moving" is false (nothing moves); counted once per id.
-// DISABLED_: 8 ids flagged moving in 1.31 min (bound 1.31): wall stretches whose returns
-// change from sparse (grazing) to dense as the robot comes nearer (docs/perception.md, Moving
-// obstacles). AMR_PERCEPTION_TRACE=static lists them and the odometry's drift.
+// DISABLED_: 8 ids flagged moving in 1.31 min (bound 1.31): wall stretches 1-2 m away,
+// mostly within 5 s after an in-place turn; the wheel odometry's systematic scale error
+// (its yaw error in the turns) moves the walls in odom faster than the background follows
+// (with AMR_PERCEPTION_ODOM_SCALE_ERROR=0: 2, with AMR_PERCEPTION_ODOM_SLIP=0 too: 0; see
+// docs/perception.md, Moving obstacles). AMR_PERCEPTION_TRACE=static lists them and the
+// odometry's drift (along / across the heading).
 TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerMinute) {
   Harness h(
       config(std::filesystem::path(AMR_SOURCE_DIR) / "config/scenarios/corridor_static.yaml", 1));
@@ -340,8 +349,12 @@ TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerM
       const Pose2 pb = b.odom * b.true_pose.inverse();
       const Pose2 q = a.true_pose * Pose2{0.0, 1.5, 0.0};
       const Eigen::Vector2d dq = (pb * q).translation() - (pa * q).translation();
-      std::printf("  drift t %.1f wz %.2f: %.3f m/s\n", 1e-9 * b.t_ns, b.true_twist.wz,
-                  dq.norm() / (1e-9 * (b.t_ns - a.t_ns)));
+      const double dts = 1e-9 * static_cast<double>(b.t_ns - a.t_ns);
+      const double ca = std::cos(b.odom.yaw);
+      const double sa = std::sin(b.odom.yaw);
+      std::printf("  drift t %.1f wz %.2f: %.3f m/s (along %.3f, across %.3f)\n", 1e-9 * b.t_ns,
+                  b.true_twist.wz, dq.norm() / dts, (ca * dq.x() + sa * dq.y()) / dts,
+                  (-sa * dq.x() + ca * dq.y()) / dts);
     }
     for (const auto& [id, l] : lives) {
       if (l.flagged == nullptr) continue;
