@@ -61,12 +61,6 @@ const topics::Topic<msg::OccupancyGridUpdate>& updatesTopic(Instance i) {
 
 }  // namespace
 
-void CostmapNode::Problem::note(std::int64_t now_ns, std::string what) {
-  ++count;
-  last_ns = now_ns;
-  detail = std::move(what);
-}
-
 std::vector<std::string> CostmapNode::Params::validate() const {
   std::vector<std::string> errors;
   if (global_frame.empty()) errors.emplace_back("global_frame must not be empty");
@@ -413,7 +407,7 @@ void CostmapNode::publishUpdate(std::int64_t stamp_ns, const costmap::CellBox& b
 }
 
 bool CostmapNode::recent(const Problem& p) const {
-  return p.count > 0 && seconds(node_.nowNs() - p.last_ns) <= kRecentS;
+  return p.recent(node_.nowNs(), kRecentS);
 }
 
 void CostmapNode::reportMap(DiagnosticStatusBuilder& s) {

@@ -64,13 +64,7 @@ class CostmapNode {
   CostmapNode(Node& node, const Params& p);
 
  private:
-  // One kind of bad input: how often, when last (node clock) and what.
-  struct Problem {
-    std::uint64_t count = 0;
-    std::int64_t last_ns = 0;
-    std::string detail;
-    void note(std::int64_t now_ns, std::string what);
-  };
+  using Problem = InputProblem;  // amr/runtime/diagnostics.hpp
 
   std::optional<Cloud> fromCloud(const msg::PointCloud2& m);
   void onCloud(const Cloud& cloud);

@@ -319,10 +319,6 @@ maps::OccupancyGrid loadGrid(const std::string& configured) {
 
 }  // namespace
 
-bool Mapping::Problem::recent(std::int64_t now_ns, double window_s) const {
-  return count > 0 && std::abs(seconds(now_ns - last_ns)) <= window_s;
-}
-
 slam::SlamParams Mapping::Params::slamParams() const {
   slam::SlamParams s = slam;
   s.matcher.min_points = static_cast<std::size_t>(std::max<std::int64_t>(0, slam_min_points));

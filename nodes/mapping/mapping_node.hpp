@@ -83,18 +83,7 @@ class Mapping {
   Mapping(Node& node, const Params& p);
 
  private:
-  // One kind of bad input: how often, when last (node clock) and what.
-  struct Problem {
-    std::uint64_t count = 0;
-    std::int64_t last_ns = 0;
-    std::string detail;
-    void note(std::int64_t now_ns, std::string what) {
-      ++count;
-      last_ns = now_ns;
-      detail = std::move(what);
-    }
-    bool recent(std::int64_t now_ns, double window_s) const;
-  };
+  using Problem = InputProblem;  // amr/runtime/diagnostics.hpp
 
   // A scan out of the tf filter and the time (node clock) it came out.
   struct ReadyScan {

@@ -48,12 +48,6 @@ T configured(F&& make) {
 
 }  // namespace
 
-void ObstacleTrackerNode::Problem::note(std::int64_t now_ns, std::string what) {
-  ++count;
-  last_ns = now_ns;
-  detail = std::move(what);
-}
-
 std::vector<std::string> ObstacleTrackerNode::Params::validate() const {
   std::vector<std::string> errors;
   if (global_frame.empty()) errors.emplace_back("global_frame must not be empty");
@@ -414,7 +408,7 @@ void ObstacleTrackerNode::publish(const std::vector<perception::Track>& tracks,
 }
 
 bool ObstacleTrackerNode::recent(const Problem& p) const {
-  return p.count > 0 && seconds(node_.nowNs() - p.last_ns) <= kRecentS;
+  return p.recent(node_.nowNs(), kRecentS);
 }
 
 void ObstacleTrackerNode::reportInput(DiagnosticStatusBuilder& s) {

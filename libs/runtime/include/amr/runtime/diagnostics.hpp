@@ -71,6 +71,24 @@ class DiagnosticStatusBuilder {
   std::vector<std::pair<std::string, std::string>> values_;
 };
 
+// One kind of bad input a node refuses and reports (rejected, counted, named): how often, when
+// last (node clock) and what.
+struct InputProblem {
+  std::uint64_t count = 0;
+  std::int64_t last_ns = 0;
+  std::string detail;
+  void note(std::int64_t now_ns, std::string what) {
+    ++count;
+    last_ns = now_ns;
+    detail = std::move(what);
+  }
+  // Seen within window_s of now_ns, either side (a clock that went back keeps it recent).
+  bool recent(std::int64_t now_ns, double window_s) const {
+    const std::int64_t age_ns = now_ns >= last_ns ? now_ns - last_ns : last_ns - now_ns;
+    return count > 0 && static_cast<double>(age_ns) * 1e-9 <= window_s;
+  }
+};
+
 // Declares `diagnostics_period_s` the same way in every node (ROS's default period: 1 s).
 inline constexpr double kDefaultDiagnosticsPeriodS = 1.0;
 void declareDiagnosticsPeriod(params::Registry& registry, double& period_s);
