@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "amr/dds/sequence.hpp"
+#include "amr/geometry/angles.hpp"
 #include "amr/maps/map_io.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/topics.hpp"
@@ -55,9 +56,8 @@ maps::OccupancyGrid toGrid(const msg::OccupancyGrid& m) {
   g.width = m.info.width;
   g.height = m.info.height;
   const auto& q = m.info.origin.orientation;
-  g.origin =
-      maps::Pose{m.info.origin.position.x, m.info.origin.position.y,
-                 std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))};
+  g.origin = maps::Pose{m.info.origin.position.x, m.info.origin.position.y,
+                        geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z))};
   const auto data = dds::view(m.data);
   g.data.assign(data.begin(), data.end());
   return g;

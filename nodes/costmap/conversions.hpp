@@ -14,6 +14,7 @@
 
 #include "amr/costmap/costmap.hpp"
 #include "amr/dds/sequence.hpp"
+#include "amr/geometry/angles.hpp"
 #include "amr/maps/occupancy_grid.hpp"
 #include "amr/msg/types.hpp"
 #include "amr/runtime/time.hpp"
@@ -41,7 +42,7 @@ inline void fromMsg(const msg::OccupancyGrid& m, MapInput& out) {
   out.grid.origin.y = m.info.origin.position.y;
   out.grid.origin.yaw =
       std::isfinite(norm) && norm > 1e-9
-          ? std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+          ? geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z))  // any norm
           : NAN;
   const auto data = dds::view(m.data);
   out.grid.data.assign(data.begin(), data.end());

@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 
 #include "amr/dds/sequence.hpp"
+#include "amr/geometry/angles.hpp"
+#include "amr/geometry/conversions.hpp"
 #include "amr/geometry/laser_scan.hpp"
 #include "amr/geometry/se2.hpp"
 #include "amr/geometry/se3.hpp"
@@ -27,22 +29,9 @@ namespace amr::mapping {
 
 using tf_ros::fromMsg;  // LaserScan (tf_ros/conversions.hpp), PointCloud2 (tf_ros/point_cloud.hpp)
 
-inline double yawOf(const Eigen::Quaterniond& q) {
-  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
-                    1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
-}
-
-/// The planar part of a transform (x, y, yaw about z).
-inline geometry::Pose2 toPose2(const geometry::Transform3& t) {
-  return {t.translation.x(), t.translation.y(), yawOf(t.rotation)};
-}
-
-inline geometry::Transform3 toTransform3(const geometry::Pose2& p) {
-  geometry::Transform3 t;
-  t.translation = Eigen::Vector3d(p.x, p.y, 0.0);
-  t.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()));
-  return t;
-}
+// Pose2 <-> Transform3 and quaternion yaw: libs/geometry (conversions.hpp, angles.hpp).
+using geometry::toPose2;
+using geometry::toTransform3;
 
 /// The returns of `scan` (finite, within its range limits) as points in the frame `base_T_scan`
 /// maps into: a scan of a sensor frame used in base_footprint.
@@ -110,7 +99,7 @@ inline PoseInput fromMsg(const msg::PoseWithCovarianceStamped& m) {
     in.problem = "pose.orientation is a zero quaternion";
     return in;
   }
-  in.pose = {p.x, p.y, yawOf(Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized())};
+  in.pose = {p.x, p.y, geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z))};
   constexpr int kAxis[] = {0, 1, 5};  // x, y, rotation about z in ROS's 6x6
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {

@@ -183,6 +183,11 @@ TEST(CostmapConversions, MapGeometryAndYaw) {
   m.info.origin.orientation.w = std::sqrt(0.5);
   cn::fromMsg(m, in);
   EXPECT_NEAR(in.grid.origin.yaw, M_PI / 2.0, 1e-12);
+  // Not normalised (a publisher's float rounding, or a hand-written message): the same heading.
+  m.info.origin.orientation.z = 2.0;
+  m.info.origin.orientation.w = 2.0;
+  cn::fromMsg(m, in);
+  EXPECT_NEAR(in.grid.origin.yaw, M_PI / 2.0, 1e-12);
   m.info.origin.orientation.z = 0.0;
   m.info.origin.orientation.w = 0.0;
   cn::fromMsg(m, in);
