@@ -2,6 +2,7 @@
 # broadcasters for /tf and /tf_static (the tf2_ros counterpart).
 amr_add_library(amr_tf_ros
   SOURCES
+    src/cloud_intake.cpp
     src/conversions.cpp
     src/message_filter.cpp
     src/point_cloud.cpp

@@ -18,10 +18,6 @@ namespace {
 
 constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
 
-double seconds(std::int64_t ns) {
-  return static_cast<double>(ns) * 1e-9;
-}
-
 void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& errors,
                  const std::string& prefix) {
   for (const auto& e : errors)
@@ -282,21 +278,15 @@ CostmapNode::CostmapNode(Node& node, const Params& p)
                      [this](DiagnosticStatusBuilder& s) { reportMap(s); });
   }
   if (obstacle_layer_) {
-    cloud_filter_ = std::make_unique<tf_ros::MessageFilter<Cloud>>(
+    clouds_ = std::make_unique<tf_ros::CloudIntake>(
         node, listener_,
-        tf::MessageFilterParams{.target_frames = {p.global_frame, p.robot_base_frame},
-                                .queue_size = static_cast<std::size_t>(p.filter_queue_size),
-                                .timeout_s = p.filter_timeout_s},
-        [this](Cloud& cloud) { onCloud(cloud); });
-    cloud_filter_->setDropCallback(
-        [this](const Cloud& cloud, tf::DropReason reason, std::string_view why) {
-          filter_drop_.note(node_.nowNs(), std::string(tf::toString(reason)) + " (frame '" +
-                                               cloud.frame_id + "')" +
-                                               (why.empty() ? "" : ": " + std::string(why)));
-        });
-    cloud_sub_ = cloud_filter_->subscribe<msg::PointCloud2>(
-        p.points_topic, topics::kScanPoints.qos.reader,
-        [this](const msg::PointCloud2& m) { return fromCloud(m); });
+        tf_ros::CloudIntakeParams{.topic = p.points_topic,
+                                  .target_frame = p.global_frame,
+                                  .robot_base_frame = p.robot_base_frame,
+                                  .queue_size = static_cast<std::size_t>(p.filter_queue_size),
+                                  .timeout_s = p.filter_timeout_s,
+                                  .recent_s = kRecentS},
+        [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
     diagnostics_.add("obstacle layer " + node.resolveTopic(p.points_topic),
                      [this](DiagnosticStatusBuilder& s) { reportObservations(s); });
   }
@@ -309,51 +299,21 @@ CostmapNode::CostmapNode(Node& node, const Params& p)
   }
 }
 
-std::optional<Cloud> CostmapNode::fromCloud(const msg::PointCloud2& m) {
-  const std::int64_t now = node_.nowNs();
-  // Without a clock (use_sim_time before /clock) the filter would time the cloud out at once.
-  if (now <= 0) {
-    ++before_clock_;
-    return std::nullopt;
-  }
-  ++clouds_received_;
-  ++window_clouds_;
-  last_cloud_ns_ = now;
-  Cloud cloud;
-  const CloudStatus status = fromMsg(m, cloud);
-  if (status != CloudStatus::kOk) {
-    cloud_malformed_.note(now, std::string(toString(status)) + " (width " +
-                                   std::to_string(m.width) + ", point_step " +
-                                   std::to_string(m.point_step) + ")");
-    return std::nullopt;
-  }
-  points_non_finite_ += cloud.non_finite;
-  return cloud;
-}
-
-void CostmapNode::onCloud(const Cloud& cloud) {
-  const tf::TimePoint t{cloud.stamp_ns};
-  const auto sensor = buffer_.lookup(p_.global_frame, cloud.frame_id, t);
-  const auto base = buffer_.lookup(p_.global_frame, p_.robot_base_frame, t);
-  if (!sensor.ok() || !base.ok()) {
-    lookup_failed_.note(node_.nowNs(),
-                        !sensor.ok() ? sensor.error().message : base.error().message);
-    return;
-  }
-  robot_xy_ = {base.value().transform.translation.x(), base.value().transform.translation.y()};
+void CostmapNode::onCloud(const tf_ros::CloudInFrame& in) {
+  robot_xy_ = {in.robot_base.translation.x(), in.robot_base.translation.y()};
   if (static_layer_ && !static_layer_->hasMap()) {
     ++waiting_for_map_;  // the geometry comes with the map; marks before it would be lost
     return;
   }
   ++clouds_used_;
-  const geometry::Transform3& T = sensor.value().transform;
+  const geometry::Transform3& T = in.sensor;
   observation_.clear();
   observation_.origin_m = T.translation.head<2>();
-  observation_.points.reserve(cloud.points.size());
-  for (const auto& q : cloud.points)
+  observation_.points.reserve(in.cloud.points.size());
+  for (const auto& q : in.cloud.points)
     observation_.points.push_back(T.apply(q.cast<double>()).cast<float>());
   obstacle_layer_->addObservation(observation_);
-  runUpdate(cloud.stamp_ns, robot_xy_->first, robot_xy_->second);
+  runUpdate(in.cloud.stamp_ns, robot_xy_->first, robot_xy_->second);
 }
 
 void CostmapNode::onMap(const msg::OccupancyGrid& m) {
@@ -433,38 +393,13 @@ void CostmapNode::reportMap(DiagnosticStatusBuilder& s) {
 
 void CostmapNode::reportObservations(DiagnosticStatusBuilder& s) {
   const auto& c = obstacle_layer_->counters();
-  s.add("rate_hz", static_cast<double>(window_clouds_) / p_.diagnostics_period_s);
-  window_clouds_ = 0;
-  s.add("received", clouds_received_);
+  clouds_->report(s, p_.diagnostics_period_s);
   s.add("used", clouds_used_);
-  tf_ros::addDiagnostics(s, cloud_filter_->counters(), "tf_");
-  s.add("tf_held", static_cast<std::uint64_t>(cloud_filter_->size()));
-  s.add("dropped_before_clock", before_clock_);
-  s.add("dropped_malformed", cloud_malformed_.count);
-  s.add("dropped_lookup_failed", lookup_failed_.count);
   s.add("dropped_waiting_for_map", waiting_for_map_);
-  s.add("points_non_finite", points_non_finite_);
   s.add("points_marked", c.points_marked);
   s.add("points_out_of_range", c.points_out_of_range);
   s.add("points_out_of_band", c.points_out_of_band);
   s.add("points_outside_map", c.points_outside_map);
-  if (!cloud_malformed_.detail.empty()) s.add("last_malformed", cloud_malformed_.detail);
-  if (!filter_drop_.detail.empty()) s.add("last_tf_drop", filter_drop_.detail);
-  if (!lookup_failed_.detail.empty()) s.add("last_lookup_error", lookup_failed_.detail);
-  const std::int64_t now = node_.nowNs();
-  if (clouds_received_ == 0) {
-    s.summary(DiagnosticLevel::Stale,
-              "missing: nothing received on " + node_.resolveTopic(p_.points_topic));
-    return;
-  }
-  s.summary(DiagnosticLevel::Ok, "ok");
-  if (seconds(now - last_cloud_ns_) > kRecentS) s.mergeSummary(DiagnosticLevel::Stale, "stale");
-  if (recent(cloud_malformed_))
-    s.mergeSummary(DiagnosticLevel::Warn, "malformed clouds: " + cloud_malformed_.detail);
-  if (recent(filter_drop_))
-    s.mergeSummary(DiagnosticLevel::Warn, "clouds dropped: " + filter_drop_.detail);
-  if (recent(lookup_failed_))
-    s.mergeSummary(DiagnosticLevel::Warn, "no transform: " + lookup_failed_.detail);
   if (static_layer_ && !static_layer_->hasMap())
     s.mergeSummary(DiagnosticLevel::Warn, "waiting for the map");
 }

@@ -26,7 +26,7 @@
 #include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
-#include "amr/tf_ros/message_filter.hpp"
+#include "amr/tf_ros/cloud_intake.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "conversions.hpp"
 
@@ -66,8 +66,7 @@ class CostmapNode {
  private:
   using Problem = InputProblem;  // amr/runtime/diagnostics.hpp
 
-  std::optional<Cloud> fromCloud(const msg::PointCloud2& m);
-  void onCloud(const Cloud& cloud);
+  void onCloud(const tf_ros::CloudInFrame& in);
   void onMap(const msg::OccupancyGrid& m);
   void runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m);
   void publishFull(std::int64_t stamp_ns);
@@ -96,16 +95,8 @@ class CostmapNode {
   std::uint64_t maps_received_ = 0;
   std::uint64_t maps_accepted_ = 0;
   Problem map_rejected_;  // invalid, rotated or in another frame
-  std::uint64_t clouds_received_ = 0;
   std::uint64_t clouds_used_ = 0;
-  std::uint64_t window_clouds_ = 0;
-  std::int64_t last_cloud_ns_ = 0;
-  std::uint64_t before_clock_ = 0;
   std::uint64_t waiting_for_map_ = 0;  // clouds before the first map (static layer on)
-  std::uint64_t points_non_finite_ = 0;
-  Problem cloud_malformed_;
-  Problem filter_drop_;  // dropped by the tf filter (unknown frame, timeout, ...)
-  Problem lookup_failed_;
 
   // Outputs.
   std::optional<std::pair<double, double>> robot_xy_;  // last robot position in global_frame
@@ -114,8 +105,7 @@ class CostmapNode {
   std::uint64_t unchanged_cycles_ = 0;
   costmap::CellBox last_box_;
 
-  std::unique_ptr<tf_ros::MessageFilter<Cloud>> cloud_filter_;
-  std::shared_ptr<dds::Subscription<msg::PointCloud2>> cloud_sub_;
+  std::unique_ptr<tf_ros::CloudIntake> clouds_;  // when the obstacle layer is on
   std::shared_ptr<dds::Subscription<msg::OccupancyGrid>> map_sub_;
   std::shared_ptr<dds::Publisher<msg::OccupancyGrid>> costmap_pub_;
   std::shared_ptr<dds::Publisher<msg::OccupancyGridUpdate>> updates_pub_;

@@ -297,21 +297,15 @@ ObstacleTrackerNode::ObstacleTrackerNode(Node& node, const Params& p)
       diagnostics_(node, p.diagnostics_period_s, "obstacle_tracker") {
   window_.addLayer(layer_);
   tracks_pub_ = node.createPublisher(topics::kTrackedObstacles);
-  cloud_filter_ = std::make_unique<tf_ros::MessageFilter<Cloud>>(
+  clouds_ = std::make_unique<tf_ros::CloudIntake>(
       node, listener_,
-      tf::MessageFilterParams{.target_frames = {p.global_frame, p.robot_base_frame},
-                              .queue_size = static_cast<std::size_t>(p.filter_queue_size),
-                              .timeout_s = p.filter_timeout_s},
-      [this](Cloud& cloud) { onCloud(cloud); });
-  cloud_filter_->setDropCallback(
-      [this](const Cloud& cloud, tf::DropReason reason, std::string_view why) {
-        filter_drop_.note(node_.nowNs(), std::string(tf::toString(reason)) + " (frame '" +
-                                             cloud.frame_id + "')" +
-                                             (why.empty() ? "" : ": " + std::string(why)));
-      });
-  cloud_sub_ = cloud_filter_->subscribe<msg::PointCloud2>(
-      p.points_topic, topics::kScanPoints.qos.reader,
-      [this](const msg::PointCloud2& m) { return fromCloud(m); });
+      tf_ros::CloudIntakeParams{.topic = p.points_topic,
+                                .target_frame = p.global_frame,
+                                .robot_base_frame = p.robot_base_frame,
+                                .queue_size = static_cast<std::size_t>(p.filter_queue_size),
+                                .timeout_s = p.filter_timeout_s,
+                                .recent_s = kRecentS},
+      [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
   node.onTimeJump([this](const TimeJump&) { onTimeJump(); });
   diagnostics_.add("input " + node.resolveTopic(p.points_topic),
                    [this](DiagnosticStatusBuilder& s) { reportInput(s); });
@@ -322,29 +316,8 @@ ObstacleTrackerNode::ObstacleTrackerNode(Node& node, const Params& p)
                   p.height_m, p.resolution_m);
 }
 
-std::optional<Cloud> ObstacleTrackerNode::fromCloud(const msg::PointCloud2& m) {
-  const std::int64_t now = node_.nowNs();
-  // Without a clock (use_sim_time before /clock) the filter would time the cloud out at once.
-  if (now <= 0) {
-    ++before_clock_;
-    return std::nullopt;
-  }
-  ++clouds_received_;
-  ++window_clouds_;
-  last_cloud_ns_ = now;
-  Cloud cloud;
-  const CloudStatus status = fromMsg(m, cloud);
-  if (status != CloudStatus::kOk) {
-    cloud_malformed_.note(now, std::string(toString(status)) + " (width " +
-                                   std::to_string(m.width) + ", point_step " +
-                                   std::to_string(m.point_step) + ")");
-    return std::nullopt;
-  }
-  points_non_finite_ += cloud.non_finite;
-  return cloud;
-}
-
-void ObstacleTrackerNode::onCloud(const Cloud& cloud) {
+void ObstacleTrackerNode::onCloud(const tf_ros::CloudInFrame& in) {
+  const tf_ros::Cloud& cloud = in.cloud;
   // The filter delivers in stamp order, but it forgets after a clear: a stamp not after the last
   // one used would restart the tracker, so it is refused instead.
   if (last_stamp_ns_ && cloud.stamp_ns <= *last_stamp_ns_) {
@@ -353,19 +326,11 @@ void ObstacleTrackerNode::onCloud(const Cloud& cloud) {
                                             " s");
     return;
   }
-  const tf::TimePoint t{cloud.stamp_ns};
-  const auto sensor = buffer_.lookup(p_.global_frame, cloud.frame_id, t);
-  const auto base = buffer_.lookup(p_.global_frame, p_.robot_base_frame, t);
-  if (!sensor.ok() || !base.ok()) {
-    lookup_failed_.note(node_.nowNs(),
-                        !sensor.ok() ? sensor.error().message : base.error().message);
-    return;
-  }
   last_stamp_ns_ = cloud.stamp_ns;
   ++clouds_used_;
   const auto started = std::chrono::steady_clock::now();
-  const geometry::Transform3& T = sensor.value().transform;
-  const geometry::Transform3& B = base.value().transform;
+  const geometry::Transform3& T = in.sensor;
+  const geometry::Transform3& B = in.robot_base;
   const geometry::Pose2 robot{B.translation.x(), B.translation.y(),
                               geometry::yawFromQuaternion(B.rotation)};
   observation_.clear();
@@ -413,41 +378,16 @@ bool ObstacleTrackerNode::recent(const Problem& p) const {
 
 void ObstacleTrackerNode::reportInput(DiagnosticStatusBuilder& s) {
   const auto& c = layer_->counters();
-  s.add("rate_hz", static_cast<double>(window_clouds_) / p_.diagnostics_period_s);
-  window_clouds_ = 0;
-  s.add("received", clouds_received_);
+  clouds_->report(s, p_.diagnostics_period_s);
   s.add("used", clouds_used_);
-  tf_ros::addDiagnostics(s, cloud_filter_->counters(), "tf_");
-  s.add("tf_held", static_cast<std::uint64_t>(cloud_filter_->size()));
-  s.add("dropped_before_clock", before_clock_);
-  s.add("dropped_malformed", cloud_malformed_.count);
-  s.add("dropped_lookup_failed", lookup_failed_.count);
   s.add("dropped_time_backwards", time_backwards_.count);
   s.add("clock_jumps_back", clock_jumps_.count);
-  s.add("points_non_finite", points_non_finite_);
   s.add("points_marked", c.points_marked);
   s.add("points_out_of_range", c.points_out_of_range);
   s.add("points_out_of_band", c.points_out_of_band);
   s.add("points_outside_window", c.points_outside_map);
-  if (!cloud_malformed_.detail.empty()) s.add("last_malformed", cloud_malformed_.detail);
-  if (!filter_drop_.detail.empty()) s.add("last_tf_drop", filter_drop_.detail);
-  if (!lookup_failed_.detail.empty()) s.add("last_lookup_error", lookup_failed_.detail);
   if (!time_backwards_.detail.empty()) s.add("last_time_backwards", time_backwards_.detail);
   if (!clock_jumps_.detail.empty()) s.add("last_clock_jump", clock_jumps_.detail);
-  const std::int64_t now = node_.nowNs();
-  if (clouds_received_ == 0) {
-    s.summary(DiagnosticLevel::Stale,
-              "missing: nothing received on " + node_.resolveTopic(p_.points_topic));
-    return;
-  }
-  s.summary(DiagnosticLevel::Ok, "ok");
-  if (seconds(now - last_cloud_ns_) > kRecentS) s.mergeSummary(DiagnosticLevel::Stale, "stale");
-  if (recent(cloud_malformed_))
-    s.mergeSummary(DiagnosticLevel::Warn, "malformed clouds: " + cloud_malformed_.detail);
-  if (recent(filter_drop_))
-    s.mergeSummary(DiagnosticLevel::Warn, "clouds dropped: " + filter_drop_.detail);
-  if (recent(lookup_failed_))
-    s.mergeSummary(DiagnosticLevel::Warn, "no transform: " + lookup_failed_.detail);
   if (recent(time_backwards_))
     s.mergeSummary(DiagnosticLevel::Warn, "time went back: " + time_backwards_.detail);
   if (recent(clock_jumps_))

@@ -23,7 +23,7 @@
 #include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
-#include "amr/tf_ros/message_filter.hpp"
+#include "amr/tf_ros/cloud_intake.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "conversions.hpp"
 
@@ -67,8 +67,7 @@ class ObstacleTrackerNode {
  private:
   using Problem = InputProblem;  // amr/runtime/diagnostics.hpp
 
-  std::optional<Cloud> fromCloud(const msg::PointCloud2& m);
-  void onCloud(const Cloud& cloud);
+  void onCloud(const tf_ros::CloudInFrame& in);
   void onTimeJump();
   void publish(const std::vector<perception::Track>& tracks, std::int64_t stamp_ns);
   bool recent(const Problem& p) const;
@@ -87,18 +86,10 @@ class ObstacleTrackerNode {
   msg::TrackedObstacleArray out_msg_{};
 
   // Inputs.
-  std::uint64_t clouds_received_ = 0;
   std::uint64_t clouds_used_ = 0;
-  std::uint64_t window_clouds_ = 0;
-  std::int64_t last_cloud_ns_ = 0;  // node clock
-  std::uint64_t before_clock_ = 0;
-  std::uint64_t points_non_finite_ = 0;
   std::optional<std::int64_t> last_stamp_ns_;  // of the last cloud used
-  Problem cloud_malformed_;
-  Problem filter_drop_;  // dropped by the tf filter (unknown frame, timeout, out of order, ...)
-  Problem lookup_failed_;
-  Problem time_backwards_;  // a stamp not after the last one used
-  Problem clock_jumps_;     // the node clock went back: window and tracks forgotten
+  Problem time_backwards_;                     // a stamp not after the last one used
+  Problem clock_jumps_;  // the node clock went back: window and tracks forgotten
 
   // Outputs.
   std::uint64_t published_ = 0;
@@ -107,8 +98,7 @@ class ObstacleTrackerNode {
   double last_update_ms_ = 0.0;
   double max_update_ms_ = 0.0;
 
-  std::unique_ptr<tf_ros::MessageFilter<Cloud>> cloud_filter_;
-  std::shared_ptr<dds::Subscription<msg::PointCloud2>> cloud_sub_;
+  std::unique_ptr<tf_ros::CloudIntake> clouds_;
   std::shared_ptr<dds::Publisher<msg::TrackedObstacleArray>> tracks_pub_;
   DiagnosticsUpdater diagnostics_;
 };
