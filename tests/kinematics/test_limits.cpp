@@ -185,5 +185,49 @@ TEST(LimitAcceleration, BadInputIsFlagged) {
   }
 }
 
+TEST(LimitJerk, RampsTheAccelerationAndArrivesWithoutRinging) {
+  // Step from rest to (0.8, 0.4, 0): accel <= (1.0, 0.5) m/s^2, jerk <= 5 m/s^3, dt 0.05 s.
+  // Every step changes the acceleration by at most j * dt = 0.25 per axis, the acceleration
+  // never exceeds its limits, vx:vy stays 2:1 (previous and desired are parallel), and the
+  // command settles on the target: the braking bound keeps the overshoot below j * dt^2.
+  const VelocityLimits l = limits();
+  const JerkLimits j{.max_jerk_x_mps3 = 5.0, .max_jerk_y_mps3 = 5.0, .max_jerk_wz_radps3 = 5.0};
+  const Twist2 desired{0.8, 0.4, 0.0};
+  Twist2 v;
+  Twist2 a;
+  constexpr double kDt = 0.05;
+  for (int i = 0; i < 200; ++i) {
+    const JerkLimitResult r = limitJerk(v, a, desired, l, j, kDt);
+    EXPECT_LE(std::abs(r.acceleration.vx - a.vx), 5.0 * kDt + 1e-12) << i;
+    EXPECT_LE(std::abs(r.acceleration.vy - a.vy), 5.0 * kDt + 1e-12) << i;
+    EXPECT_LE(std::abs(r.acceleration.vx), l.max_accel_x_mps2 + 1e-12) << i;
+    EXPECT_LE(std::abs(r.acceleration.vy), l.max_accel_y_mps2 + 1e-12) << i;
+    EXPECT_NEAR(r.twist.vx, 2.0 * r.twist.vy, 1e-12) << i;
+    EXPECT_LE(r.twist.vx, desired.vx + 5.0 * kDt * kDt) << i;
+    v = r.twist;
+    a = r.acceleration;
+  }
+  EXPECT_EQ(v, desired);  // bit-exact once unlimited
+  // The first step moves the acceleration by exactly j * dt on the binding axis (y: the wanted
+  // 8 m/s^2 on vy is cut to 0.5 by the acceleration limit, vx's to 1.0; jerk 0.25 / dt on both
+  // then binds x and y alike, one factor): a = (0.25, 0.125).
+  const JerkLimitResult first = limitJerk({}, {}, desired, l, j, kDt);
+  EXPECT_NEAR(first.acceleration.vx, 0.25, 1e-12);
+  EXPECT_NEAR(first.acceleration.vy, 0.125, 1e-12);
+  EXPECT_TRUE(first.limited);
+}
+
+TEST(LimitJerk, BadInputIsFlagged) {
+  const JerkLimits j;
+  EXPECT_TRUE(j.validate().empty());
+  EXPECT_EQ(JerkLimits{.max_jerk_x_mps3 = 0.0}.validate().size(), 1U);
+  const JerkLimitResult nan = limitJerk({}, {}, {std::nan(""), 0, 0}, limits(), j, 0.05);
+  EXPECT_TRUE(nan.non_finite_input);
+  EXPECT_EQ(nan.twist, Twist2{});
+  const JerkLimitResult bad_dt = limitJerk({0.1, 0, 0}, {}, {1, 0, 0}, limits(), j, 0.0);
+  EXPECT_TRUE(bad_dt.invalid_dt);
+  EXPECT_EQ(bad_dt.twist, (Twist2{0.1, 0, 0}));
+}
+
 }  // namespace
 }  // namespace amr::kinematics

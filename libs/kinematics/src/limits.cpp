@@ -13,6 +13,13 @@ double shrink(double current, double value, double limit) {
   return std::min(current, limit / magnitude);
 }
 
+// Largest acceleration that steps of j * dt can bring to zero within the velocity error e:
+// a^2 / (2 j) + a dt / 2 <= |e| (the continuous bound sqrt(2 j |e|) plus the discrete half step).
+double brakingBound(double error, double jerk, double dt_s) {
+  const double half = 0.5 * dt_s;
+  return jerk * (std::sqrt(half * half + 2.0 * std::abs(error) / jerk) - half);
+}
+
 LimitResult nonFinite() {
   LimitResult result;
   result.scale = 0.0;
@@ -37,6 +44,19 @@ std::vector<std::string> VelocityLimits::validate() const {
   check(max_accel_x_mps2, "max_accel_x_mps2");
   check(max_accel_y_mps2, "max_accel_y_mps2");
   check(max_accel_wz_radps2, "max_accel_wz_radps2");
+  return errors;
+}
+
+std::vector<std::string> JerkLimits::validate() const {
+  std::vector<std::string> errors;
+  const auto check = [&errors](double value, const char* name) {
+    if (std::isnan(value) || value <= 0.0) {
+      errors.push_back(std::string(name) + " must be > 0 (got " + std::to_string(value) + ")");
+    }
+  };
+  check(max_jerk_x_mps3, "max_jerk_x_mps3");
+  check(max_jerk_y_mps3, "max_jerk_y_mps3");
+  check(max_jerk_wz_radps3, "max_jerk_wz_radps3");
   return errors;
 }
 
@@ -79,6 +99,49 @@ LimitResult limitAcceleration(const Twist2& previous, const Twist2& desired,
   result.limited = scale < 1.0;
   // Return `desired` bit-exactly when unlimited so a settled command does not drift.
   result.twist = result.limited ? previous + delta * scale : desired;
+  return result;
+}
+
+JerkLimitResult limitJerk(const Twist2& previous, const Twist2& previous_acceleration,
+                          const Twist2& desired, const VelocityLimits& limits,
+                          const JerkLimits& jerk, double dt_s) {
+  JerkLimitResult result;
+  if (!previous.isFinite() || !previous_acceleration.isFinite() || !desired.isFinite() ||
+      !std::isfinite(dt_s)) {
+    result.non_finite_input = true;
+    return result;
+  }
+  if (dt_s <= 0.0) {
+    result.twist = previous;
+    result.invalid_dt = true;
+    return result;
+  }
+  const Twist2 error = desired - previous;
+  const Twist2 wanted = error * (1.0 / dt_s);
+  // One factor for the wanted acceleration: the acceleration limits, and the braking bound
+  // |a| <= sqrt(2 j |e|) so the acceleration can be ramped to zero by the time the error is.
+  double scale = 1.0;
+  scale = shrink(scale, wanted.vx, limits.max_accel_x_mps2);
+  scale = shrink(scale, wanted.vy, limits.max_accel_y_mps2);
+  scale = shrink(scale, wanted.wz, limits.max_accel_wz_radps2);
+  scale = shrink(scale, wanted.vx, brakingBound(error.vx, jerk.max_jerk_x_mps3, dt_s));
+  scale = shrink(scale, wanted.vy, brakingBound(error.vy, jerk.max_jerk_y_mps3, dt_s));
+  scale = shrink(scale, wanted.wz, brakingBound(error.wz, jerk.max_jerk_wz_radps3, dt_s));
+  const Twist2 target = wanted * scale;
+  // One factor for the change of acceleration (its direction kept).
+  const Twist2 change = target - previous_acceleration;
+  double jerk_scale = 1.0;
+  jerk_scale = shrink(jerk_scale, change.vx, jerk.max_jerk_x_mps3 * dt_s);
+  jerk_scale = shrink(jerk_scale, change.vy, jerk.max_jerk_y_mps3 * dt_s);
+  jerk_scale = shrink(jerk_scale, change.wz, jerk.max_jerk_wz_radps3 * dt_s);
+  result.limited = scale < 1.0 || jerk_scale < 1.0;
+  if (!result.limited) {
+    result.twist = desired;
+    result.acceleration = wanted;
+    return result;
+  }
+  result.acceleration = previous_acceleration + change * jerk_scale;
+  result.twist = previous + result.acceleration * dt_s;
   return result;
 }
 
