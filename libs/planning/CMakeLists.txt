@@ -8,7 +8,9 @@ amr_add_library(amr_planning
     src/astar.cpp
     src/dstar_lite.cpp
     src/smoothing.cpp
+    src/global_planner.cpp
   PUBLIC_DEPS
     amr::amr_costmap
+    amr::amr_geometry
     amr::amr_grid
 )
