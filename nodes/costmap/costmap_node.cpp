@@ -1,22 +1,27 @@
 #include "costmap_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
 #include "amr/costmap/footprint.hpp"
+#include "amr/geometry/conversions.hpp"
 #include "amr/robot_model/footprint.hpp"
 #include "amr/robot_model/robot_model.hpp"
 #include "amr/runtime/config_path.hpp"
 #include "amr/runtime/run_node.hpp"
 #include "amr/runtime/topics.hpp"
+#include "amr/tf_ros/conversions.hpp"
 
 namespace amr::costmap_node {
 
 namespace {
 
 constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
+// Scans kept for the clouds still in the tf filter (scan fusion: 7 Hz, filter timeout 0.3 s).
+constexpr std::size_t kScansKept = 4;
 
 void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& errors,
                  const std::string& prefix) {
@@ -154,6 +159,10 @@ void CostmapNode::declareParams(params::Registry& r, Params& p) {
   o.declare("points_topic", p.points_topic,
             {.description = "sensor_msgs/PointCloud2 with float32 x, y, z (scan fusion's "
                             "/scan_points in base_footprint)"});
+  o.declare("free_space_scan_topic", p.free_space_scan_topic,
+            {.description = "sensor_msgs/LaserScan (scan fusion's /scan, the cloud's frame and "
+                            "stamp) whose +inf bins clear up to raytrace_max_range_m; empty: "
+                            "off (only rays to returns clear)"});
   o.declare("obstacle_min_range_m", op.obstacle_min_range_m,
             {.description = "returns nearer (planar) do not mark",
              .unit = "m",
@@ -287,6 +296,12 @@ CostmapNode::CostmapNode(Node& node, const Params& p)
                                   .timeout_s = p.filter_timeout_s,
                                   .recent_s = kRecentS},
         [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
+    if (!p.free_space_scan_topic.empty()) {
+      scans_.resize(kScansKept);
+      scan_sub_ = node.createSubscription<msg::LaserScan>(
+          p.free_space_scan_topic, topics::kScan.qos.reader,
+          [this](const msg::LaserScan& m, const dds::SampleInfo&) { onScan(m); });
+    }
     diagnostics_.add("obstacle layer " + node.resolveTopic(p.points_topic),
                      [this](DiagnosticStatusBuilder& s) { reportObservations(s); });
   }
@@ -312,8 +327,36 @@ void CostmapNode::onCloud(const tf_ros::CloudInFrame& in) {
   observation_.points.reserve(in.cloud.points.size());
   for (const auto& q : in.cloud.points)
     observation_.points.push_back(T.apply(q.cast<double>()).cast<float>());
+  if (!scans_.empty()) addFreeRays(in);
   obstacle_layer_->addObservation(observation_);
   runUpdate(in.cloud.stamp_ns, robot_xy_->first, robot_xy_->second);
+}
+
+void CostmapNode::onScan(const msg::LaserScan& m) {
+  ++scans_received_;
+  tf_ros::fromMsg(m, scans_[next_scan_]);
+  next_scan_ = (next_scan_ + 1) % scans_.size();
+}
+
+void CostmapNode::addFreeRays(const tf_ros::CloudInFrame& in) {
+  const auto scan = std::find_if(scans_.begin(), scans_.end(), [&](const auto& s) {
+    return s.stamp_ns == in.cloud.stamp_ns && !s.ranges_m.empty();
+  });
+  if (scan == scans_.end()) {
+    ++clouds_without_scan_;
+    return;
+  }
+  if (scan->frame_id != in.cloud.frame_id) {
+    scan_frame_mismatch_.note(
+        node_.nowNs(), "scan in '" + scan->frame_id + "', cloud in '" + in.cloud.frame_id + "'");
+    return;
+  }
+  ++clouds_with_scan_;
+  // Returns come from the cloud; the scan adds only its free rays (appendScan's points go).
+  free_space_.clear();
+  costmap::appendScan(*scan, geometry::toPose2(in.sensor), 0.0, free_space_);
+  observation_.free_rays.insert(observation_.free_rays.end(), free_space_.free_rays.begin(),
+                                free_space_.free_rays.end());
 }
 
 void CostmapNode::onMap(const msg::OccupancyGrid& m) {
@@ -396,6 +439,14 @@ void CostmapNode::reportObservations(DiagnosticStatusBuilder& s) {
   clouds_->report(s, p_.diagnostics_period_s);
   s.add("used", clouds_used_);
   s.add("dropped_waiting_for_map", waiting_for_map_);
+  if (!scans_.empty()) {
+    s.add("free_space_scans_received", scans_received_);
+    s.add("clouds_with_free_space", clouds_with_scan_);
+    s.add("clouds_without_free_space", clouds_without_scan_);
+    s.add("free_space_frame_mismatch", scan_frame_mismatch_.count);
+    if (recent(scan_frame_mismatch_))
+      s.mergeSummary(DiagnosticLevel::Warn, "free space scan: " + scan_frame_mismatch_.detail);
+  }
   s.add("points_marked", c.points_marked);
   s.add("points_out_of_range", c.points_out_of_range);
   s.add("points_out_of_band", c.points_out_of_band);

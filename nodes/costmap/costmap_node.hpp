@@ -46,6 +46,10 @@ class CostmapNode {
     costmap::StaticLayerParams static_layer;
     bool obstacle_enabled = true;
     std::string points_topic = "scan_points";
+    // The fused scan whose "+inf" bins (nothing within range_max) clear: /scan_points holds
+    // returns only, so without it an object that left open space would stay marked. Paired with
+    // the cloud of the same stamp (scan fusion publishes both); empty: off.
+    std::string free_space_scan_topic = "scan";
     costmap::ObstacleLayerParams obstacle_layer;
     bool inflation_enabled = true;
     costmap::InflationLayerParams inflation_layer;
@@ -67,6 +71,8 @@ class CostmapNode {
   using Problem = InputProblem;  // amr/runtime/diagnostics.hpp
 
   void onCloud(const tf_ros::CloudInFrame& in);
+  void onScan(const msg::LaserScan& m);
+  void addFreeRays(const tf_ros::CloudInFrame& in);
   void onMap(const msg::OccupancyGrid& m);
   void runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m);
   void publishFull(std::int64_t stamp_ns);
@@ -85,6 +91,7 @@ class CostmapNode {
   std::shared_ptr<costmap::ObstacleLayer> obstacle_layer_;
   std::shared_ptr<costmap::InflationLayer> inflation_layer_;
   costmap::Observation observation_;  // reused
+  costmap::Observation free_space_;   // reused
   maps::OccupancyGrid grid_;          // the last full costmap published
   costmap::OccupancyGridUpdate update_;
   msg::OccupancyGrid grid_msg_{};
@@ -97,6 +104,13 @@ class CostmapNode {
   Problem map_rejected_;  // invalid, rotated or in another frame
   std::uint64_t clouds_used_ = 0;
   std::uint64_t waiting_for_map_ = 0;  // clouds before the first map (static layer on)
+  // The last scans of free_space_scan_topic, waiting for the cloud of their stamp.
+  std::vector<geometry::LaserScanData> scans_;
+  std::size_t next_scan_ = 0;
+  std::uint64_t scans_received_ = 0;
+  std::uint64_t clouds_with_scan_ = 0;     // the scan of the cloud's stamp cleared its free bins
+  std::uint64_t clouds_without_scan_ = 0;  // no scan of that stamp (yet): returns alone
+  Problem scan_frame_mismatch_;            // a scan in another frame than the clouds
 
   // Outputs.
   std::optional<std::pair<double, double>> robot_xy_;  // last robot position in global_frame
@@ -106,6 +120,7 @@ class CostmapNode {
   costmap::CellBox last_box_;
 
   std::unique_ptr<tf_ros::CloudIntake> clouds_;  // when the obstacle layer is on
+  std::shared_ptr<dds::Subscription<msg::LaserScan>> scan_sub_;
   std::shared_ptr<dds::Subscription<msg::OccupancyGrid>> map_sub_;
   std::shared_ptr<dds::Publisher<msg::OccupancyGrid>> costmap_pub_;
   std::shared_ptr<dds::Publisher<msg::OccupancyGridUpdate>> updates_pub_;

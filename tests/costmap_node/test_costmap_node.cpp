@@ -13,7 +13,9 @@
 #include <cmath>
 #include <csignal>
 #include <cstdint>
+#include <limits>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,7 @@ class Feeder {
     tf_pub_ = node.createPublisher(amr::topics::kTfStatic);
     map_pub_ = node.createPublisher(amr::topics::kMap);
     cloud_pub_ = node.createPublisher(amr::topics::kScanPoints);
+    scan_pub_ = node.createPublisher(amr::topics::kScan);
   }
   void sendTf() {
     amr::msg::TransformStamped t[2]{};
@@ -82,19 +85,38 @@ class Feeder {
   }
   // Points relative to base_footprint, stamped now.
   void sendCloud(const std::vector<std::array<float, 3>>& points, const std::string& frame,
-                 std::size_t fields = 3) {
-    cloud_.set(points, node_.nowNs(), frame, fields);
+                 std::size_t fields = 3, std::int64_t stamp_ns = 0) {
+    cloud_.set(points, stamp_ns != 0 ? stamp_ns : node_.nowNs(), frame, fields);
     cloud_pub_->publish(cloud_.cloud);
+  }
+  // scan fusion's /scan: 360 bins of 1 degree in base_footprint, every one +inf (nothing within
+  // range_max) except `near_m` in the bins behind the robot.
+  void sendFreeScan(std::int64_t stamp_ns, float near_m) {
+    ranges_.assign(360, std::numeric_limits<float>::infinity());
+    for (std::size_t i = 0; i < 10; ++i)
+      ranges_[i] = near_m;  // angles -180 .. -170 degrees
+    amr::msg::LaserScan s{};
+    s.header.stamp = amr::toTimeMsg(stamp_ns);
+    amr::dds::borrow(s.header.frame_id, base_);
+    s.angle_increment = static_cast<float>(std::numbers::pi / 180.0);
+    s.angle_min = static_cast<float>(-std::numbers::pi + std::numbers::pi / 360.0);
+    s.angle_max = s.angle_min + 359.0F * s.angle_increment;
+    s.range_min = 0.1F;
+    s.range_max = 12.0F;
+    amr::dds::borrow(s.ranges, ranges_);
+    scan_pub_->publish(s);
   }
 
  private:
   amr::Node& node_;
   std::string map_ = "map", odom_ = "odom", base_ = "base_footprint", map_frame_;
   std::vector<std::int8_t> map_data_;
+  std::vector<float> ranges_;
   CloudMessage cloud_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::TFMessage>> tf_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::OccupancyGrid>> map_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::LaserScan>> scan_pub_;
 };
 
 // costmap_2d's inflation for the Scout mini (inscribed 0.285 m), radius 0.55 m, scaling 3,
@@ -239,6 +261,58 @@ TEST(CostmapNode, LocalWindowCentredOnTheRobotInOdom) {
   EXPECT_EQ(g.cellY(2.525), 70);
   EXPECT_EQ(g.at(80 + 3, 70), expectedOccupancy(3.0));
   EXPECT_EQ(g.at(10, 10), 0);
+  node.signal(SIGINT);
+  EXPECT_EQ(node.wait(10s), 0) << node.output();
+}
+
+// /scan_points holds returns only: an object that left open space is cleared by the +inf bins of
+// the /scan of the same stamp, and only by those (a scan of another stamp is not paired).
+TEST(CostmapNode, FreeScanBinsClearWithTheCloudOfTheirStamp) {
+  Probe probe("local_costmap");
+  Feeder feed(*probe.node);
+  ChildProcess node(bin("amr_costmap"), {"--name", "local_costmap", "--params-file",
+                                         source("config/params/local_costmap.yaml"), "--param",
+                                         "diagnostics_period_s:=0.2"});
+  feed.sendTf();
+  const Grid& g = probe.local;
+  // An object 1.025 m ahead and 0.525 m left: odom (2.025, 2.525), cell (80, 70).
+  const auto marked = [&] { return g.fulls > 0 && g.width == 120 && g.at(80, 70) == 100; };
+  ASSERT_TRUE(probe.spinUntil(marked, 20s, [&, last = Clock::now() - 1s]() mutable {
+    if (Clock::now() - last < 200ms) return;
+    last = Clock::now();
+    feed.sendCloud({{1.025F, 0.525F, 0.2F}}, "base_footprint");
+  })) << node.output();
+  // The object has gone; the only return is 1 m behind the robot. With a scan of another stamp
+  // (its cloud 1 ms later) nothing clears the object's cell: the ray to the return points away.
+  const std::string obs = "obstacle layer /scan_points";
+  std::int64_t stamp = 0;
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return probe.counter(obs, "clouds_without_free_space") >= 3; }, 20s,
+      [&, last = Clock::now() - 1s]() mutable {
+        if (Clock::now() - last < 200ms) return;
+        last = Clock::now();
+        stamp = probe.node->nowNs();
+        feed.sendFreeScan(stamp, 1.0F);
+        feed.sendCloud({{-1.025F, -0.025F, 0.2F}}, "base_footprint", 3, stamp + 1'000'000);
+      }))
+      << node.output();
+  EXPECT_EQ(g.at(80, 70), 100) << "an unpaired scan must not clear";
+  EXPECT_EQ(g.at(g.cellX(kBaseX - 1.025), g.cellY(kBaseY - 0.025)), 100);
+  // The scan of the cloud's stamp: its +inf bins clear the object's cell.
+  ASSERT_TRUE(
+      probe.spinUntil([&] { return g.at(80, 70) == 0; }, 20s,
+                      [&, last = Clock::now() - 1s]() mutable {
+                        if (Clock::now() - last < 200ms) return;
+                        last = Clock::now();
+                        stamp = probe.node->nowNs();
+                        feed.sendFreeScan(stamp, 1.0F);
+                        feed.sendCloud({{-1.025F, -0.025F, 0.2F}}, "base_footprint", 3, stamp);
+                      }))
+      << node.output();
+  EXPECT_EQ(g.at(g.cellX(kBaseX - 1.025), g.cellY(kBaseY - 0.025)), 100) << "the return stays";
+  ASSERT_TRUE(
+      probe.spinUntil([&] { return probe.counter(obs, "clouds_with_free_space") >= 1; }, 10s))
+      << node.output();
   node.signal(SIGINT);
   EXPECT_EQ(node.wait(10s), 0) << node.output();
 }
