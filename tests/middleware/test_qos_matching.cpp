@@ -80,6 +80,10 @@ std::map<std::string, Expectation> expectations() {
       {"local_costmap/costmap", latched},
       {"local_costmap/costmap_updates", latched},
       {"plan", state},
+      // RViz's "2D Goal Pose" tool publishes /goal_pose reliable, volatile, keep last 10.
+      {"goal_pose", state},
+      {"planner/goal", state},
+      {"planner/status", latched},
       {"tracked_obstacles", state},
       {"navigate/goal", state},
       {"navigate/cancel", state},

@@ -60,6 +60,10 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kLocalCostmap, OccupancyGrid, "local_costmap/costmap", latched())                           \
   X(kLocalCostmapUpdates, OccupancyGridUpdate, "local_costmap/costmap_updates", latched())      \
   X(kPlan, Path, "plan", state(1))                                                              \
+  /* amr_planner: goal_pose as RViz's 2D Goal Pose (reliable, volatile); navigator goals */     \
+  X(kGoalPose, PoseStamped, "goal_pose", state(10))                                             \
+  X(kPlannerGoal, PlannerGoal, "planner/goal", state(10))                                       \
+  X(kPlannerStatus, PlannerStatus, "planner/status", latched())                                 \
   X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
   /* goals are acknowledged on navigate/status, not latched (docs/navigation-protocol.md) */    \
   X(kNavigationGoal, NavigationGoal, "navigate/goal", state(10))                                \
