@@ -1,6 +1,6 @@
 # amr_harness: the closed-loop harness (World + navigation libraries on simulated time; no DDS).
 amr_add_library(amr_harness
-  SOURCES src/harness.cpp
-  PUBLIC_DEPS amr::amr_simulation amr::amr_tf amr::amr_robot_model amr::amr_geometry
+  SOURCES src/harness.cpp src/odom_fusion_stage.cpp
+  PUBLIC_DEPS amr::amr_simulation amr::amr_tf amr::amr_robot_model amr::amr_geometry amr::amr_fusion
   PRIVATE_DEPS amr::amr_maps)
 target_compile_definitions(amr_harness PRIVATE AMR_HARNESS_SOURCE_DIR="${AMR_SOURCE_DIR}")

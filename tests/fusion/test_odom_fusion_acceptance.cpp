@@ -13,46 +13,14 @@
 #include "amr/fusion/odom_fusion.hpp"
 #include "amr/geometry/angles.hpp"
 #include "amr/harness/harness.hpp"
+#include "amr/harness/odom_fusion_stage.hpp"
 
 namespace amr::fusion {
 namespace {
 
 using harness::Harness;
 using harness::HarnessConfig;
-
-// The fusion as a harness stage: IMU and odometry samples of a step in stamp order.
-class OdomFusionStage : public harness::Stage {
- public:
-  explicit OdomFusionStage(const OdomFusionParams& p) : fusion_(p) {}
-  std::string_view name() const override { return "odom_fusion"; }
-  void onStep(const harness::StepOutput& out, Harness&) override {
-    std::size_t i = 0;
-    std::size_t k = 0;
-    while (i < out.imu.size() || k < out.odometry.size()) {
-      const bool take_imu = k >= out.odometry.size() ||
-                            (i < out.imu.size() && out.imu[i].stamp_ns < out.odometry[k].stamp_ns);
-      if (take_imu) {
-        const auto& s = out.imu[i++];
-        fusion_.addImu(s.stamp_ns, s.angular_velocity_radps, s.linear_acceleration_mps2,
-                       s.gyro_variance);
-      } else {
-        const auto& o = out.odometry[k++];
-        Eigen::Matrix3d cov;
-        for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c)
-            cov(r, c) = o.twist_covariance[static_cast<std::size_t>(3 * r + c)];
-        fusion_.addWheelOdometry(o.stamp_ns, o.twist, &cov);
-        wheel_pose_ = o.pose;
-      }
-    }
-  }
-  const OdomFusion& fusion() const { return fusion_; }
-  const geometry::Pose2& wheelPose() const { return wheel_pose_; }
-
- private:
-  OdomFusion fusion_;
-  geometry::Pose2 wheel_pose_;
-};
+using harness::OdomFusionStage;
 
 struct Segment {
   double end_s;

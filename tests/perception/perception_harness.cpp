@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "amr/geometry/angles.hpp"
+#include "amr/harness/odom_fusion_stage.hpp"
 
 namespace amr::perception_test {
 
@@ -41,6 +42,17 @@ costmap::ObstacleLayerParams layerParams() {
 
 perception::ObstacleTrackerParams trackerParams() {
   return {};
+}
+
+std::shared_ptr<PerceptionStage> addPerceptionStages(
+    harness::Harness& h, const perception::ObstacleTrackerParams& params) {
+  // Debugging: AMR_PERCEPTION_WHEEL_ODOM=1 feeds the raw wheel odometry instead (the harness's
+  // wheel_odom_tf, see config() in the tests), to compare.
+  h.addStage(std::make_shared<harness::OdomFusionStage>(fusion::OdomFusionParams{},
+                                                        !wheelOdomRequested()));
+  auto stage = std::make_shared<PerceptionStage>(h, params);
+  h.addStage(stage);
+  return stage;
 }
 
 PerceptionStage::PerceptionStage(const harness::Harness& h,

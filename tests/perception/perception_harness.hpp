@@ -2,9 +2,9 @@
 
 // What the moving-obstacle acceptance runs (issue 13) share: the stage that feeds the tracker
 // from the closed-loop harness (both lidars merged into base_footprint by the scan-fusion stage,
-// a local 6 m rolling window in odom from libs/costmap, the simulated wheel odometry), the ground
-// truth of the World's obstacles expressed in odom, scenario files written for a case, and the
-// documentation picture.
+// a local 6 m rolling window in odom from libs/costmap, odom -> base_footprint from the odometry
+// fusion of wheels and IMU as in the real graph), the ground truth of the World's obstacles
+// expressed in odom, scenario files written for a case, and the documentation picture.
 
 #include <chrono>
 #include <cstdint>
@@ -72,12 +72,22 @@ class PerceptionStage : public harness::Stage {
 /// The local window and the tracker as the acceptance runs use them.
 perception::ObstacleTrackerParams trackerParams();
 
+/// The stages of a run, in order: the odometry fusion (harness::OdomFusionStage, which owns
+/// odom -> base_footprint: the config needs wheel_odom_tf false and the IMU on), then perception.
+std::shared_ptr<PerceptionStage> addPerceptionStages(
+    harness::Harness& h, const perception::ObstacleTrackerParams& params);
+
 /// Writes a scenario on cim_lab (map path absolute) into a temporary folder; returns its path.
 std::filesystem::path writeScenario(const std::string& name, const std::string& body);
 
 /// Costmap | foreground | tracks with velocity arrows (and the truth), 3 px per cell.
 void writeDocImage(const costmap::Costmap& costmap, const cv::Mat& foreground, const Frame& frame,
                    const std::string& path);
+
+inline bool wheelOdomRequested() {
+  const char* env = std::getenv("AMR_PERCEPTION_WHEEL_ODOM");
+  return env != nullptr && std::string(env) == "1";
+}
 
 inline bool writeDocImages() {
   const char* env = std::getenv("AMR_WRITE_DOC_IMAGES");

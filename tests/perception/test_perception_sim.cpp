@@ -8,7 +8,8 @@
 // AMR_WRITE_DOC_IMAGES=1 writes docs/img/perception_tracks.png; AMR_PERCEPTION_TRACE=<case>
 // (e.g. acrosss1.000000, alongd0.500000, people3, static) prints a case's frames (static: the
 // ids flagged moving); AMR_PERCEPTION_DUMP=<dir> writes the picture of each frame with a moving
-// track.
+// track; AMR_PERCEPTION_WHEEL_ODOM=1 feeds the raw wheel odometry to tf instead of the odometry
+// fusion (wheels + IMU gyro) that the real graph runs.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -31,8 +32,8 @@ using amr::geometry::Pose2;
 using amr::geometry::Twist2;
 using amr::harness::Harness;
 using amr::harness::HarnessConfig;
+using amr::perception_test::addPerceptionStages;
 using amr::perception_test::Frame;
-using amr::perception_test::PerceptionStage;
 using amr::perception_test::trackerParams;
 using amr::perception_test::writeScenario;
 
@@ -43,7 +44,9 @@ HarnessConfig config(const std::filesystem::path& scenario, std::uint64_t seed) 
   c.scenario_file = scenario;
   c.seed = seed;
   c.world.camera.enabled = false;  // the tracker uses the lidars; cameras cost time only
-  c.world.imu.enabled = false;
+  // odom -> base_footprint comes from the odometry fusion (wheels + IMU gyro), as in the real
+  // graph (amr_odom_fusion), not from the wheel odometry alone.
+  c.wheel_odom_tf = amr::perception_test::wheelOdomRequested();
   // Debugging (docs/perception.md, Moving obstacles): the wheel odometry's errors, to tell the
   // tracker's failures from the odometry's.
   if (const char* e = std::getenv("AMR_PERCEPTION_ODOM_SLIP"); e != nullptr)
@@ -130,9 +133,10 @@ CaseResult evaluate(const std::vector<Frame>& frames, double box_half_y_m) {
 
 void trace(const std::vector<Frame>& frames) {
   for (const auto& f : frames) {
-    std::printf("t %.2f robot %.2f %.2f truth %.2f %.2f v %.2f %.2f |", 1e-9 * f.t_ns, f.odom.x,
-                f.odom.y, f.truth[0].position_m.x(), f.truth[0].position_m.y(),
-                f.truth[0].velocity_mps.x(), f.truth[0].velocity_mps.y());
+    std::printf("t %.2f robot %.2f %.2f %.3f truth %.2f %.2f v %.2f %.2f |", 1e-9 * f.t_ns,
+                f.odom.x, f.odom.y, f.odom.yaw, f.truth[0].position_m.x(),
+                f.truth[0].position_m.y(), f.truth[0].velocity_mps.x(),
+                f.truth[0].velocity_mps.y());
     for (const auto& t : f.tracks)
       std::printf(" #%llu%s %.2f %.2f v %.2f %.2f", static_cast<unsigned long long>(t.id),
                   t.moving ? "m" : "", t.position_m.x(), t.position_m.y(), t.velocity_mps.x(),
@@ -208,8 +212,7 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
                     start_x, start_y, bx, -k.speed_mps);
     }
     Harness h(config(writeScenario("box_" + k.motion, body), 5));
-    auto stage = std::make_shared<PerceptionStage>(h, trackerParams());
-    h.addStage(stage);
+    auto stage = addPerceptionStages(h, trackerParams());
     if (k.driving) {
       auto dir = std::make_shared<double>(1.0);
       h.setCommandSource([dir, across, start_y](double, const Harness& hh) {
@@ -266,10 +269,10 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
 // docs/perception.md, Moving obstacles). AMR_PERCEPTION_TRACE=static lists them and the
 // odometry's drift (along / across the heading).
 TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerMinute) {
+  constexpr double kStartStillS = 2.0;
   Harness h(
       config(std::filesystem::path(AMR_SOURCE_DIR) / "config/scenarios/corridor_static.yaml", 1));
-  auto stage = std::make_shared<PerceptionStage>(h, trackerParams());
-  h.addStage(stage);
+  auto stage = addPerceptionStages(h, trackerParams());
   struct Drive {
     std::size_t next_turn = 0;
     bool turning = false;
@@ -279,7 +282,9 @@ TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerM
   };
   auto d = std::make_shared<Drive>();
   const std::vector<double> turns = {4.0, 12.5, 18.0, 24.0};
-  h.setCommandSource([d, turns](double, const Harness& hh) {
+  h.setCommandSource([d, turns](double t_s, const Harness& hh) {
+    // The robot stands while the graph starts: the odometry fusion learns the gyro's bias.
+    if (t_s < kStartStillS) return Twist2{};
     const Pose2 p = hh.world().truth().pose;
     if (d->turning) {
       d->turned_rad += std::abs(amr::geometry::angleDifference(p.yaw, d->last_yaw));
@@ -304,6 +309,7 @@ TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerM
     return hold(p, 0.5, y_ref);
   });
   double driven_s = 0.0;
+  h.runFor(kStartStillS);
   while (!d->done && h.timeS() < 110.0) {
     h.runFor(0.1);
     if (!d->done) driven_s += 0.1;
@@ -352,9 +358,10 @@ TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerM
       const double dts = 1e-9 * static_cast<double>(b.t_ns - a.t_ns);
       const double ca = std::cos(b.odom.yaw);
       const double sa = std::sin(b.odom.yaw);
-      std::printf("  drift t %.1f wz %.2f: %.3f m/s (along %.3f, across %.3f)\n", 1e-9 * b.t_ns,
-                  b.true_twist.wz, dq.norm() / dts, (ca * dq.x() + sa * dq.y()) / dts,
-                  (-sa * dq.x() + ca * dq.y()) / dts);
+      std::printf(
+          "  drift t %.1f wz %.2f: %.3f m/s (along %.3f, across %.3f); yaw error %.3f rad\n",
+          1e-9 * b.t_ns, b.true_twist.wz, dq.norm() / dts, (ca * dq.x() + sa * dq.y()) / dts,
+          (-sa * dq.x() + ca * dq.y()) / dts, amr::geometry::angleDifference(pb.yaw, 0.0));
     }
     for (const auto& [id, l] : lives) {
       if (l.flagged == nullptr) continue;
@@ -400,8 +407,7 @@ TEST(PerceptionSim, TwoPeopleCrossingKeepTheirTracks) {
   std::string detail;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     Harness h(config(scenario, seed));
-    auto stage = std::make_shared<PerceptionStage>(h, trackerParams());
-    h.addStage(stage);
+    auto stage = addPerceptionStages(h, trackerParams());
     h.runFor(4.6);  // to the far ends
     std::vector<std::size_t> close;
     for (std::size_t i = 0; i < stage->frames.size(); ++i) {

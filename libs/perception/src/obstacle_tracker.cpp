@@ -118,11 +118,19 @@ void ObstacleTracker::associate() {
   pairs_.clear();
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     for (std::size_t d = 0; d < detections_.size(); ++d) {
-      const Eigen::Vector2d z = measurement(tracks_[t], detections_[d]);
+      const Track& track = tracks_[t];
+      const Detection& det = detections_[d];
+      const Eigen::Vector2d z = measurement(track, det);
       const double dist = (z - filters_[t].position()).norm();
       if (dist > p.max_association_distance_m) continue;
       const double d2 = filters_[t].mahalanobis2(z);
-      if (d2 <= p.gate_chi2 || dist <= p.min_gate_radius_m) pairs_.push_back({d2, t, d});
+      // A partial silhouette's centre is uncertain by the width that is hidden (which side is
+      // cut is unknown): a person re-emerging from behind another, seen as a sliver, lay just
+      // outside the gate of its own coasting track and got a new identity.
+      const double hidden_m = p.use_track_radius && track.hits >= p.confirm_hits
+                                  ? std::max(0.0, track.radius_m - det.radius_m)
+                                  : 0.0;
+      if (d2 <= p.gate_chi2 || dist <= p.min_gate_radius_m + hidden_m) pairs_.push_back({d2, t, d});
     }
   }
   // Confirmed tracks first, then tentative ones with the detections left; nearest first within
