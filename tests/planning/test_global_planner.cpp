@@ -126,6 +126,10 @@ TEST(GlobalPlanner, GoalStatuses) {
     EXPECT_NE(blocked.reason.find("no free cell is within 0.25 m"), std::string::npos)
         << blocked.reason;
     EXPECT_EQ(gp.goal().cell, (Cell{20, 18}));
+    // The goal's own tolerance: 0.45 m reaches the free cells 0.4 m away.
+    const pl::GoalCheck own = gp.setGoal(centre(5, 33), 0.45);
+    EXPECT_EQ(own.status, pl::GoalStatus::kMoved);
+    EXPECT_NEAR(std::hypot(own.goal.x - 0.55, own.goal.y - 3.35), 0.4, 1e-9);
 
     // Accepted but behind the wall: no path, with the reason; no path is kept.
     const pl::GoalCheck behind = gp.setGoal(centre(35, 20));

@@ -155,7 +155,7 @@ bool GlobalPlanner::setCostmap(const costmap::Costmap& costmap) {
   path_poses_.clear();
   have_planned_ = false;
   if (has_goal_) {
-    goal_ = checkGoal(requested_goal_);
+    goal_ = checkGoal(requested_goal_, goal_tolerance_m_);
     fresh_plan_needed_ = true;
   }
   return true;
@@ -185,7 +185,7 @@ UpdateStatus GlobalPlanner::applyUpdate(std::int64_t x0, std::int64_t y0, std::u
   return UpdateStatus::kApplied;
 }
 
-GoalCheck GlobalPlanner::checkGoal(const geometry::Pose2& goal) const {
+GoalCheck GlobalPlanner::checkGoal(const geometry::Pose2& goal, double tolerance_m) const {
   GoalCheck out;
   out.goal = goal;
   if (planner_ == nullptr) {
@@ -211,7 +211,7 @@ GoalCheck GlobalPlanner::checkGoal(const geometry::Pose2& goal) const {
     return out;
   }
   // The nearest enterable cell centre within the tolerance.
-  const double tol = params_.goal_tolerance_m;
+  const double tol = tolerance_m;
   const auto r = static_cast<std::int64_t>(std::ceil(tol / g.resolution_m)) + 1;
   double best = kInf;
   grid::Cell best_cell{};
@@ -246,11 +246,14 @@ GoalCheck GlobalPlanner::checkGoal(const geometry::Pose2& goal) const {
   return out;
 }
 
-GoalCheck GlobalPlanner::setGoal(const geometry::Pose2& goal) {
-  GoalCheck r = checkGoal(goal);
+GoalCheck GlobalPlanner::setGoal(const geometry::Pose2& goal, double tolerance_m) {
+  const double tol =
+      std::isfinite(tolerance_m) && tolerance_m > 0.0 ? tolerance_m : params_.goal_tolerance_m;
+  GoalCheck r = checkGoal(goal, tol);
   if (!r.accepted()) return r;  // a rejected goal leaves the current one as it is
   has_goal_ = true;
   requested_goal_ = goal;
+  goal_tolerance_m_ = tol;
   goal_ = r;
   fresh_plan_needed_ = true;
   path_cells_.clear();
@@ -351,7 +354,7 @@ StepResult GlobalPlanner::update(double now_s, const geometry::Pose2& robot) {
 
   // A goal cell that the costmap blocked since: moved again within the tolerance, or given up.
   if (!planner_->graph().enterableCost(costmap_.cost(goal_.cell.x, goal_.cell.y))) {
-    const GoalCheck again = checkGoal(requested_goal_);
+    const GoalCheck again = checkGoal(requested_goal_, goal_tolerance_m_);
     if (!again.accepted()) {
       fresh_plan_needed_ = false;
       out.searched = true;

@@ -120,8 +120,9 @@ class GlobalPlanner {
   /// Cells changed and not yet given to the planner.
   std::size_t pendingCells() const { return pending_.size(); }
 
-  /// A new goal in the costmap frame; accepted ones replace the current goal and path.
-  GoalCheck setGoal(const geometry::Pose2& goal);
+  /// A new goal in the costmap frame; accepted ones replace the current goal and path. A
+  /// tolerance <= 0 is params().goal_tolerance_m.
+  GoalCheck setGoal(const geometry::Pose2& goal, double tolerance_m = 0.0);
   void clearGoal();
   bool hasGoal() const { return has_goal_; }
   /// The goal in use (after a move), valid with hasGoal().
@@ -139,7 +140,7 @@ class GlobalPlanner {
   double remainingCost(const grid::Cell& robot_cell) const;
 
  private:
-  GoalCheck checkGoal(const geometry::Pose2& goal) const;
+  GoalCheck checkGoal(const geometry::Pose2& goal, double tolerance_m) const;
   void flushPending();
   void adopt(const PlanResult& r, StepResult& out);
   StepResult fail(StepResult out, StepStatus status, std::string reason);
@@ -152,6 +153,7 @@ class GlobalPlanner {
 
   bool has_goal_ = false;
   geometry::Pose2 requested_goal_;  // as given (re-validated when the costmap changes)
+  double goal_tolerance_m_ = 0.0;
   GoalCheck goal_;
   bool fresh_plan_needed_ = false;
   bool last_failed_ = false;
