@@ -20,6 +20,7 @@
 #include "amr/runtime/time.hpp"
 #include "fixture.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -203,12 +204,7 @@ class Listener {
   }
 
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      node_->spinOnce(20ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil(*node_, done, timeout, {}, std::chrono::milliseconds(20));
   }
 
   // The latest status whose name ends with `suffix`, if any.

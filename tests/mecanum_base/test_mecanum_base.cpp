@@ -28,6 +28,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -134,13 +135,7 @@ struct Observer {
 
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout,
                  const std::function<void()>& each = {}) {
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-      if (each) each();
-      node->spinOnce(10ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil(*node, done, timeout, each);
   }
 
   // Publishes `twist` at about 50 Hz while spinning.

@@ -18,6 +18,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -189,14 +190,8 @@ class DiagnosticsOnTheWire : public ::testing::Test {
 
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout,
                  const std::function<void()>& each = {}) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < end) {
-      if (each) each();
-      node_->spinOnce(5ms);
-      reader_->spinOnce(5ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil({node_.get(), reader_.get()}, done, timeout, each,
+                                std::chrono::milliseconds(5));
   }
 
   std::unique_ptr<amr::Node> node_;

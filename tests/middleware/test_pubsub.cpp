@@ -10,6 +10,7 @@
 #include "amr/runtime/node.hpp"
 #include "peer_data.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -25,15 +26,9 @@ amr::NodeOptions opts(const std::string& name, const std::string& ns = "/") {
 }
 
 // Spins both nodes until `done` or the timeout.
-template <class Pred>
-bool spinUntil(amr::Node& a, amr::Node& b, Pred done, std::chrono::milliseconds timeout = 10s) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    a.spinOnce(5ms);
-    b.spinOnce(5ms);
-  }
-  return true;
+bool spinUntil(amr::Node& a, amr::Node& b, const std::function<bool()>& done,
+               std::chrono::milliseconds timeout = 10s) {
+  return amr::test::spinUntil({&a, &b}, done, timeout, {}, 5ms);
 }
 
 TEST(PubSub, LaserScanRoundTripInProcess) {

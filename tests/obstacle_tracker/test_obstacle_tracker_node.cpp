@@ -29,6 +29,7 @@
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -160,13 +161,7 @@ class Rig {
   }
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout,
                  const std::function<void()>& each = {}) {
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-      if (each) each();
-      node->spinOnce(10ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil(*node, done, timeout, each);
   }
   bool matched() const {
     return clock_pub_->matchedCount() > 0 && tf_pub_->matchedCount() > 0 &&

@@ -20,6 +20,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -105,13 +106,7 @@ class Probe {
 
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout,
                  const std::function<void()>& each = {}) {
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-      if (each) each();
-      node->spinOnce(10ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil(*node, done, timeout, each);
   }
 
   void sendCmd(double vx) {

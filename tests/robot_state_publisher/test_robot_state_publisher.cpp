@@ -17,6 +17,7 @@
 #include "amr/tf_ros/conversions.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -56,16 +57,7 @@ std::unique_ptr<amr::Node> makeNode(const std::string& name) {
   return std::make_unique<amr::Node>(o);
 }
 
-bool spinUntil(amr::Node& node, const std::function<bool()>& done,
-               std::chrono::milliseconds timeout, const std::function<void()>& each = {}) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (each) each();
-    node.spinOnce(20ms);
-    if (done()) return true;
-  }
-  return done();
-}
+using amr::test::spinUntil;
 
 // Owns the strings of a JointState.
 struct JointStateData {

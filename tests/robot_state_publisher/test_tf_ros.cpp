@@ -11,6 +11,7 @@
 #include "amr/tf_ros/transform_broadcaster.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -26,17 +27,7 @@ std::unique_ptr<amr::Node> makeNode(const std::string& name) {
   return std::make_unique<amr::Node>(o);
 }
 
-bool spinUntil(std::vector<amr::Node*> nodes, const std::function<bool()>& done,
-               std::chrono::milliseconds timeout, const std::function<void()>& each = {}) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (each) each();
-    for (auto* n : nodes)
-      n->spinOnce(5ms);
-    if (done()) return true;
-  }
-  return done();
-}
+using amr::test::spinUntil;
 
 StampedTransform edge(const std::string& parent, const std::string& child, double x,
                       int64_t stamp_ns = 1'000) {

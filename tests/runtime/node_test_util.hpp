@@ -13,6 +13,7 @@
 
 #include "amr/runtime/node.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace amr::test {
 
@@ -22,19 +23,6 @@ inline std::unique_ptr<Node> makeNode(const std::string& name, bool use_sim_time
   o.domain_id = useOwnDomain();
   o.log_level = "info";
   return std::make_unique<Node>(o, RuntimeParams{.use_sim_time = use_sim_time});
-}
-
-inline bool spinUntil(const std::vector<Node*>& nodes, const std::function<bool()>& done,
-                      std::chrono::milliseconds timeout = std::chrono::seconds(10),
-                      const std::function<void()>& each = {}) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (each) each();
-    for (Node* n : nodes)
-      n->spinOnce(std::chrono::milliseconds(5));
-    if (done()) return true;
-  }
-  return done();
 }
 
 // Every line a logger writes, as "<level> <text>" (e.g. "warning detected jump ...").

@@ -23,6 +23,7 @@
 #include "amr/runtime/time.hpp"
 #include "amr/tf_ros/transform_broadcaster.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -37,15 +38,7 @@ std::string source(const std::string& rel) {
   return amr::test::sourceDir() + "/" + rel;
 }
 
-bool spinUntil(amr::Node& node, const std::function<bool()>& done,
-               std::chrono::milliseconds timeout) {
-  const auto end = Clock::now() + timeout;
-  while (Clock::now() < end) {
-    node.spinOnce(10ms);
-    if (done()) return true;
-  }
-  return done();
-}
+using amr::test::spinUntil;
 
 struct Status {
   std::uint8_t level = 0;

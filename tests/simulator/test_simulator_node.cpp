@@ -16,6 +16,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace {
 
@@ -47,22 +48,8 @@ std::unique_ptr<amr::Node> makeNode(const std::string& name) {
   return std::make_unique<amr::Node>(o);
 }
 
-bool spinUntil(amr::Node& node, const std::function<bool()>& done,
-               std::chrono::milliseconds timeout, const std::function<void()>& each = {}) {
-  const auto end = Clock::now() + timeout;
-  while (Clock::now() < end) {
-    if (each) each();
-    node.spinOnce(10ms);
-    if (done()) return true;
-  }
-  return done();
-}
-
-void spinFor(amr::Node& node, std::chrono::milliseconds duration,
-             const std::function<void()>& each = {}) {
-  spinUntil(
-      node, [] { return false; }, duration, each);
-}
+using amr::test::spinFor;
+using amr::test::spinUntil;
 
 struct ClockWatch {
   std::int64_t latest_ns = -1;
