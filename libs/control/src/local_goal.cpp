@@ -1,0 +1,74 @@
+#include "amr/control/local_goal.hpp"
+
+#include <cmath>
+
+namespace amr::control {
+
+void LocalGoalTracker::setPath(std::span<const geometry::Pose2> path) {
+  points_.clear();
+  arc_.clear();
+  goal_ = {};
+  t_ = 0.0;
+  if (path.empty()) return;
+  points_.reserve(path.size());
+  arc_.reserve(path.size());
+  for (const geometry::Pose2& pose : path) {
+    const Eigen::Vector2d p = pose.translation();
+    // Repeated poses would make zero-length segments: skip them (keep the last pose's yaw).
+    if (!points_.empty() && (p - points_.back()).squaredNorm() < 1e-18) continue;
+    arc_.push_back(points_.empty() ? 0.0 : arc_.back() + (p - points_.back()).norm());
+    points_.push_back(p);
+  }
+  final_ = path.back();
+  goal_.position_m = points_.front();
+  goal_.path_yaw_rad = final_.yaw;
+  goal_.at_goal = points_.size() == 1;
+  if (points_.size() > 1) {
+    const Eigen::Vector2d d = points_[1] - points_[0];
+    goal_.path_yaw_rad = std::atan2(d.y(), d.x());
+  }
+}
+
+const LocalGoal& LocalGoalTracker::update(const Eigen::Vector2d& robot_m, double radius_m) {
+  if (points_.size() < 2) return goal_;
+  const double r2 = radius_m * radius_m;
+  // Outside the circle already: hold (never jump back, nor forward past unseen path).
+  if ((goal_.position_m - robot_m).squaredNorm() > r2) return goal_;
+  std::size_t segment = goal_.segment;
+  double t = t_;
+  while (segment + 1 < points_.size()) {
+    const Eigen::Vector2d a = points_[segment];
+    const Eigen::Vector2d d = points_[segment + 1] - a;
+    // |a + t d - robot|^2 = r^2; the larger root is where the segment leaves the circle.
+    const Eigen::Vector2d f = a - robot_m;
+    const double qa = d.squaredNorm();
+    const double qb = 2.0 * f.dot(d);
+    const double qc = f.squaredNorm() - r2;
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc >= 0.0) {
+      const double t_exit = (-qb + std::sqrt(disc)) / (2.0 * qa);
+      if (t_exit >= t && t_exit <= 1.0) {
+        t = t_exit;
+        break;
+      }
+    }
+    ++segment;
+    t = 0.0;
+  }
+  if (segment + 1 >= points_.size()) {
+    // The end of the path is inside the circle: the local goal is the final goal.
+    segment = points_.size() - 2;
+    t = 1.0;
+  }
+  t_ = t;
+  goal_.segment = segment;
+  const Eigen::Vector2d a = points_[segment];
+  const Eigen::Vector2d d = points_[segment + 1] - a;
+  goal_.position_m = a + t * d;
+  goal_.arc_m = arc_[segment] + t * (arc_[segment + 1] - arc_[segment]);
+  goal_.at_goal = segment + 2 == points_.size() && t >= 1.0;
+  goal_.path_yaw_rad = goal_.at_goal ? final_.yaw : std::atan2(d.y(), d.x());
+  return goal_;
+}
+
+}  // namespace amr::control

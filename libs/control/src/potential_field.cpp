@@ -1,0 +1,288 @@
+#include "amr/control/potential_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace amr::control {
+namespace {
+
+void positive(std::vector<std::string>& errors, double value, const char* name) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    errors.push_back(std::string(name) + " must be finite and > 0 (got " + std::to_string(value) +
+                     ")");
+  }
+}
+
+void nonNegative(std::vector<std::string>& errors, double value, const char* name) {
+  if (!std::isfinite(value) || value < 0.0) {
+    errors.push_back(std::string(name) + " must be finite and >= 0 (got " + std::to_string(value) +
+                     ")");
+  }
+}
+
+template <typename P>
+ControllerParams checked(ControllerParams params, const P& algorithm, const char* what) {
+  const auto errors = algorithm.validate();
+  if (!errors.empty()) throw std::invalid_argument(std::string(what) + ": " + errors.front());
+  return params;
+}
+
+struct Pose2Frame {
+  Eigen::Vector2d robot;
+  double c = 1.0;
+  double s = 0.0;
+  Eigen::Vector2d toBody(const Eigen::Vector2d& odom) const {
+    const Eigen::Vector2d d = odom - robot;
+    return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
+  }
+  Eigen::Vector2d toOdom(const Eigen::Vector2d& body) const {
+    return {c * body.x() - s * body.y(), s * body.x() + c * body.y()};
+  }
+};
+
+/// The field distance of one obstacle point (a disc of radius inflate_m): footprint distance
+/// and e_iR, in odom; the clearance is kept for points within clearance_reach_m. Returns false
+/// when the point is beyond reach_m (a quick circumscribed-radius reject first) or sits at the
+/// robot's centre (no direction).
+bool fieldPoint(const FootprintDistance& footprint, const Pose2Frame& frame,
+                const Eigen::Vector2d& point_odom, double inflate_m, double reach_m,
+                double clearance_reach_m, double min_distance_m, FieldPoint& out,
+                double& clearance_m) {
+  const Eigen::Vector2d body = frame.toBody(point_odom);
+  const double quick =
+      footprint.circumscribedRadius() + inflate_m + std::max(reach_m, clearance_reach_m);
+  if (body.squaredNorm() > quick * quick) return false;
+  const FootprintHit hit = footprint.query(body);
+  const double distance = std::max(0.0, hit.distance_m - inflate_m);
+  clearance_m = std::min(clearance_m, distance);
+  if (distance > reach_m) return false;
+  Eigen::Vector2d e_body;
+  if (!hit.inside && hit.distance_m > 1e-9) {
+    e_body = (hit.closest_m - body) / hit.distance_m;
+  } else {
+    // On or inside the footprint: push from the point towards the robot's centre.
+    const double n = body.norm();
+    if (n < 1e-9) return false;
+    e_body = -body / n;
+  }
+  out.e_ir = frame.toOdom(e_body);
+  out.rho_m = std::max(distance, min_distance_m);
+  return true;
+}
+
+/// Trap points (4.7-shaped, from the robot's centre) and, while escaping, the tangential field.
+Eigen::Vector2d escapeForce(const EscapeParams& params, const ControlContext& context,
+                            std::span<const Eigen::Vector2d> traps,
+                            const Eigen::Vector2d& repulsion, const Eigen::Vector2d& attraction) {
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();
+  const Eigen::Vector2d robot = context.pose.translation();
+  for (const Eigen::Vector2d& trap : traps) {
+    const Eigen::Vector2d d = robot - trap;
+    const double n = d.norm();
+    if (n >= params.trap_radius_m) continue;
+    Eigen::Vector2d e;
+    if (n > 1e-6) {
+      e = d / n;
+    } else if (attraction.norm() > 1e-12) {
+      e = -attraction.normalized();
+    } else {
+      continue;
+    }
+    force += field::classicRepulsion({e, std::max(n, 0.1)}, params.trap_gain, params.trap_radius_m);
+  }
+  if (context.escaping) {
+    const Eigen::Vector2d perpendicular(-repulsion.y(), repulsion.x());
+    force += params.tangential_gain * static_cast<double>(context.escape_side) * perpendicular;
+  }
+  return force;
+}
+
+}  // namespace
+
+std::string_view toString(DynamicForm form) {
+  return form == DynamicForm::kDerived ? "derived" : "printed";
+}
+
+namespace field {
+
+Eigen::Vector2d classicAttraction(const Eigen::Vector2d& robot, const Eigen::Vector2d& goal,
+                                  double k) {
+  return k * (goal - robot);  // (4.5)
+}
+
+Eigen::Vector2d classicRepulsion(const FieldPoint& point, double eta, double rho0_m) {
+  if (point.rho_m > rho0_m) return Eigen::Vector2d::Zero();
+  // (4.7): eta (1/rho - 1/rho0) e_iR / rho^2.
+  return eta * (1.0 / point.rho_m - 1.0 / rho0_m) / (point.rho_m * point.rho_m) * point.e_ir;
+}
+
+Attraction attraction(const Eigen::Vector2d& robot, const Eigen::Vector2d& local_goal,
+                      const Eigen::Vector2d& goal, double p, double g) {
+  // (4.12): -grad of (4.11) U = p rho^2(X_R, X_PG) + g rho^2(X_R, X_G).
+  return {-2.0 * p * (robot - local_goal), -2.0 * g * (robot - goal)};
+}
+
+Repulsion repulsion(const FieldPoint& point, const Eigen::Vector2d& robot,
+                    const Eigen::Vector2d& local_goal, const Eigen::Vector2d& goal, double p,
+                    double g, double eta_x, double rho0_m) {
+  if (point.rho_m > rho0_m) return {};
+  const double wp = p / (p + g);
+  const double wg = g / (p + g);
+  // (4.14)'s bracket: the goal distances weighted as the attraction weighs them.
+  const double weighted =
+      wp * (robot - local_goal).squaredNorm() + wg * (robot - goal).squaredNorm();
+  const double k = 1.0 / point.rho_m - 1.0 / rho0_m;
+  Repulsion r;
+  // (4.15), first term: along e_iR, from the obstacle to the robot.
+  r.away = eta_x * k * weighted / (point.rho_m * point.rho_m) * point.e_ir;
+  // (4.15), second term, with (X_G, X_R) read as X_G - X_R: towards the weighted goals.
+  r.toward_goals = eta_x * k * k * (wp * (local_goal - robot) + wg * (goal - robot));
+  return r;
+}
+
+Dynamic dynamic(const FieldPoint& point, const Eigen::Vector2d& robot_velocity,
+                const Eigen::Vector2d& obstacle_velocity, double eta_v, double rho0_m,
+                DynamicForm form) {
+  Dynamic d;
+  if (point.rho_m > rho0_m) return d;
+  const Eigen::Vector2d relative = robot_velocity - obstacle_velocity;  // V_R - V_i
+  const Eigen::Vector2d e_ri = -point.e_ir;                             // robot -> obstacle
+  d.v_ri_mps = relative.dot(e_ri);                                      // (4.16) V_Ri
+  if (form == DynamicForm::kDerived && d.v_ri_mps <= 0.0) return d;     // (4.16): V_Ri > 0 only
+  const Eigen::Vector2d perpendicular = relative - d.v_ri_mps * e_ri;   // V_Ri_perp e_Ri_perp
+  d.perpendicular = eta_v * perpendicular / point.rho_m;                // -grad_X (eta_V V_Ri)
+  d.along = eta_v * point.e_ir;                                         // -grad_V (eta_V V_Ri)
+  return d;
+}
+
+}  // namespace field
+
+std::vector<std::string> EscapeParams::validate() const {
+  std::vector<std::string> errors;
+  nonNegative(errors, trap_gain, "escape.trap_gain");
+  positive(errors, trap_radius_m, "escape.trap_radius_m");
+  nonNegative(errors, tangential_gain, "escape.tangential_gain");
+  return errors;
+}
+
+std::vector<std::string> DapfParams::validate() const {
+  std::vector<std::string> errors;
+  nonNegative(errors, p, "p");
+  nonNegative(errors, g, "g");
+  if (!(p + g > 0.0)) errors.emplace_back("p + g must be > 0");
+  nonNegative(errors, eta_x, "eta_x");
+  positive(errors, rho0_m, "rho0_m");
+  nonNegative(errors, eta_v, "eta_v");
+  positive(errors, min_distance_m, "min_distance_m");
+  if (min_distance_m >= rho0_m) errors.emplace_back("min_distance_m must be < rho0_m");
+  nonNegative(errors, full_speed_force, "full_speed_force");
+  for (const auto& e : escape.validate())
+    errors.push_back(e);
+  return errors;
+}
+
+std::vector<std::string> ApfParams::validate() const {
+  std::vector<std::string> errors;
+  positive(errors, k, "k");
+  nonNegative(errors, eta, "eta");
+  positive(errors, rho0_m, "rho0_m");
+  positive(errors, min_distance_m, "min_distance_m");
+  if (min_distance_m >= rho0_m) errors.emplace_back("min_distance_m must be < rho0_m");
+  nonNegative(errors, full_speed_force, "full_speed_force");
+  for (const auto& e : escape.validate())
+    errors.push_back(e);
+  return errors;
+}
+
+DapfController::DapfController(ControllerParams params, DapfParams dapf)
+    : Controller(checked(std::move(params), dapf, "dapf parameters")), dapf_(std::move(dapf)) {}
+
+Proposal DapfController::propose(const ControlContext& context) {
+  Proposal proposal;
+  ForceTerms& f = proposal.forces;
+  const Pose2Frame frame{context.pose.translation(), std::cos(context.pose.yaw),
+                         std::sin(context.pose.yaw)};
+  const Eigen::Vector2d& robot = frame.robot;
+  const Eigen::Vector2d& local_goal = context.local_goal.position_m;
+  const Eigen::Vector2d& goal = context.goal_m;
+
+  const field::Attraction att = field::attraction(robot, local_goal, goal, dapf_.p, dapf_.g);
+  f.attraction_local = att.local;
+  f.attraction_goal = att.goal;
+
+  double clearance = std::numeric_limits<double>::infinity();
+  FieldPoint point;
+  // One pass over the points, no allocation: the footprint distance and (4.15) per point.
+  for (const Eigen::Vector2d& p : obstacles()) {
+    if (!fieldPoint(footprint(), frame, p, 0.0, dapf_.rho0_m, params().slow_distance_m,
+                    dapf_.min_distance_m, point, clearance)) {
+      continue;
+    }
+    const field::Repulsion r = field::repulsion(point, robot, local_goal, goal, dapf_.p, dapf_.g,
+                                                dapf_.eta_x, dapf_.rho0_m);
+    f.repulsion += r.away;
+    f.repulsion_goal += r.toward_goals;
+  }
+  // The velocity term (4.16-4.17) from the tracks, each as a disc of its radius.
+  if (dapf_.eta_v > 0.0) {
+    double unused = std::numeric_limits<double>::infinity();
+    for (const Obstacle& track : tracks()) {
+      if (!fieldPoint(footprint(), frame, track.position_m, track.radius_m, dapf_.rho0_m, 0.0,
+                      dapf_.min_distance_m, point, unused)) {
+        continue;
+      }
+      const field::Dynamic d = field::dynamic(point, context.velocity_mps, track.velocity_mps,
+                                              dapf_.eta_v, dapf_.rho0_m, dapf_.dynamic_form);
+      f.dynamic_perpendicular += d.perpendicular;
+      f.dynamic_along += d.along;
+    }
+  }
+  f.escape = escapeForce(dapf_.escape, context, traps(), f.repulsion,
+                         f.attraction_local + f.attraction_goal);
+  f.total = f.attraction_local + f.attraction_goal + f.repulsion + f.repulsion_goal +
+            f.dynamic_perpendicular + f.dynamic_along + f.escape;
+  proposal.min_clearance_m = clearance;
+  proposal.twist = forceToTwist(f.total, context, clearance);
+  if (dapf_.full_speed_force > 0.0) {
+    const double scale = std::min(1.0, f.total.norm() / dapf_.full_speed_force);
+    proposal.twist.vx *= scale;
+    proposal.twist.vy *= scale;
+  }
+  return proposal;
+}
+
+ApfController::ApfController(ControllerParams params, ApfParams apf)
+    : Controller(checked(std::move(params), apf, "apf parameters")), apf_(std::move(apf)) {}
+
+Proposal ApfController::propose(const ControlContext& context) {
+  Proposal proposal;
+  ForceTerms& f = proposal.forces;
+  const Pose2Frame frame{context.pose.translation(), std::cos(context.pose.yaw),
+                         std::sin(context.pose.yaw)};
+  const Eigen::Vector2d target =
+      apf_.attract_local_goal ? context.local_goal.position_m : context.goal_m;
+  f.attraction_goal = field::classicAttraction(frame.robot, target, apf_.k);  // (4.5)
+  double clearance = std::numeric_limits<double>::infinity();
+  FieldPoint point;
+  for (const Eigen::Vector2d& p : obstacles()) {
+    if (!fieldPoint(footprint(), frame, p, 0.0, apf_.rho0_m, params().slow_distance_m,
+                    apf_.min_distance_m, point, clearance)) {
+      continue;
+    }
+    f.repulsion += field::classicRepulsion(point, apf_.eta, apf_.rho0_m);  // (4.7)
+  }
+  f.escape = escapeForce(apf_.escape, context, traps(), f.repulsion, f.attraction_goal);
+  f.total = f.attraction_goal + f.repulsion + f.escape;  // (4.8)
+  proposal.min_clearance_m = clearance;
+  proposal.twist = forceToTwist(f.total, context, clearance);
+  if (apf_.full_speed_force > 0.0) {
+    const double scale = std::min(1.0, f.total.norm() / apf_.full_speed_force);
+    proposal.twist.vx *= scale;
+    proposal.twist.vy *= scale;
+  }
+  return proposal;
+}
+
+}  // namespace amr::control
