@@ -56,7 +56,8 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kInitialPose, PoseWithCovarianceStamped, "initialpose", state(1))                           \
   /* amr_costmap: Nav2's Costmap2DPublisher QoS (reliable, transient local, keep last 1) */     \
   X(kGlobalCostmap, OccupancyGrid, "global_costmap/costmap", latched())                         \
-  X(kGlobalCostmapUpdates, OccupancyGridUpdate, "global_costmap/costmap_updates", latched())    \
+  /* the planner applies every global update: 10 kept, so a burst is not lost (same match) */   \
+  X(kGlobalCostmapUpdates, OccupancyGridUpdate, "global_costmap/costmap_updates", latched(10))  \
   X(kLocalCostmap, OccupancyGrid, "local_costmap/costmap", latched())                           \
   X(kLocalCostmapUpdates, OccupancyGridUpdate, "local_costmap/costmap_updates", latched())      \
   X(kPlan, Path, "plan", state(1))                                                              \
