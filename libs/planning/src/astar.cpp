@@ -6,7 +6,7 @@
 namespace amr::planning {
 
 AStar::AStar(const costmap::Costmap& costmap, const PlannerParams& params)
-    : graph_(costmap, params), nodes_(graph_.vertexCount()), open_(nodes_) {}
+    : graph_(costmap, params), nodes_(graph_.vertexCount()) {}
 
 std::size_t AStar::memoryBytes() const {
   return nodes_.capacity() * sizeof(Node) + graph_.memoryBytes() + open_.memoryBytes();
@@ -37,6 +37,8 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
       n.tag = 0;
     search_ = 1;
   }
+  // Tags of older searches are below open_tag: tag >= closed_tag is closed in this search,
+  // tag >= open_tag queued or closed in it.
   const std::uint32_t open_tag = search_ << 4;
   const std::uint32_t closed_tag = open_tag | 8U;
   const CellIndex s = graph_.vertex(start);
@@ -44,48 +46,63 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
   const std::uint32_t gx = graph_.px(t);
   const std::uint32_t gy = graph_.py(t);
   Node* nodes = nodes_.data();
+  const float* factors = graph_.factorData();
+  const std::int64_t stride = graph_.stride();
 
   open_.clear();
   nodes[s].g = 0.0F;
   nodes[s].tag = open_tag;
   {
     const float h = GridGraph::heuristic(graph_.px(s), graph_.py(s), gx, gy);
-    open_.push(s, {h, h});
+    open_.push(Key{h, h}.packed(), s);
   }
   bool found = false;
   while (!open_.empty()) {
     const CellIndex u = open_.top().cell;
     open_.pop();
-    nodes[u].tag |= 8U;
+    Node& nu = nodes[u];
+    if (nu.tag >= closed_tag) continue;  // a stale entry: u was expanded at a smaller g
+    nu.tag |= 8U;
     ++out.expansions;
     if (u == t) {
       found = true;
       break;
     }
-    const std::uint32_t ux = graph_.px(u);
-    const std::uint32_t uy = graph_.py(u);
-    const float gu = nodes[u].g;
-    for (int d = 0; d < 8; ++d) {
-      const float c = graph_.edgeCost(u, d);
-      if (c == kInfinity) continue;
-      const CellIndex v = graph_.neighbour(u, d);
+    const auto ux = static_cast<std::int64_t>(graph_.px(u));
+    const auto uy = static_cast<std::int64_t>(graph_.py(u));
+    const float gu = nu.g;
+    // The 8 moves unrolled (the border of blocked cells spares the bounds checks): the
+    // straight neighbours' factors first; a diagonal needs both straight cells beside it open.
+    const float* f = factors + u;
+    const float fe = f[1];
+    const float fw = f[-1];
+    const float fn = f[stride];
+    const float fs = f[-stride];
+    const bool oe = fe != kInfinity;
+    const bool ow = fw != kInfinity;
+    const bool on = fn != kInfinity;
+    const bool os = fs != kInfinity;
+    const auto relax = [&](int d, float step_cost) {
+      const CellIndex v = u + static_cast<CellIndex>(graph_.offset(d));
       Node& n = nodes[v];
-      const std::uint32_t state = n.tag & ~7U;
-      if (state == closed_tag) continue;
-      const float gv = gu + c;
-      const bool queued = state == open_tag;
-      if (queued && !(gv < n.g)) continue;
+      if (n.tag >= closed_tag) return;
+      const float gv = gu + step_cost;
+      if (n.tag >= open_tag && !(gv < n.g)) return;
       n.g = gv;
       n.tag = open_tag | static_cast<std::uint32_t>(d);
-      const auto vx = static_cast<std::uint32_t>(static_cast<std::int64_t>(ux) + kDirX[d]);
-      const auto vy = static_cast<std::uint32_t>(static_cast<std::int64_t>(uy) + kDirY[d]);
-      const float h = GridGraph::heuristic(vx, vy, gx, gy);
-      if (queued) {
-        open_.update(v, {gv + h, h});
-      } else {
-        open_.push(v, {gv + h, h});
-      }
-    }
+      const float h = GridGraph::heuristic(static_cast<std::uint32_t>(ux + kDirX[d]),
+                                           static_cast<std::uint32_t>(uy + kDirY[d]), gx, gy);
+      // Already queued: a second entry, with a smaller key (the same h), pops first.
+      open_.push(Key{gv + h, h}.packed(), v);
+    };
+    if (oe) relax(0, fe);
+    if (ow) relax(1, fw);
+    if (on) relax(2, fn);
+    if (os) relax(3, fs);
+    if (oe && on && f[stride + 1] != kInfinity) relax(4, kSqrt2 * f[stride + 1]);
+    if (ow && os && f[-stride - 1] != kInfinity) relax(5, kSqrt2 * f[-stride - 1]);
+    if (oe && os && f[1 - stride] != kInfinity) relax(6, kSqrt2 * f[1 - stride]);
+    if (ow && on && f[stride - 1] != kInfinity) relax(7, kSqrt2 * f[stride - 1]);
   }
   if (!found) {
     out.status = PlanStatus::kNoPath;

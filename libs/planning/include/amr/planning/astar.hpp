@@ -1,10 +1,11 @@
 #pragma once
 
 // A* on the shared graph and cost model: the baseline and the cross-check of D* Lite. One flat
-// array of nodes (g, heap handle, a tag: search number, closed bit, parent direction; the
-// search number replaces clearing the array), the indexed heap with keys [g + h, h] (ties go
-// to the vertex nearer the goal). Every plan() re-reads the costmap (a search from scratch),
-// so updateCells has nothing to do; replan() is a new search to the last goal.
+// array of nodes (g and a tag: search number, closed bit, parent direction; the search number
+// replaces clearing the array) and a heap without handles (LazyHeap) with keys [g + h, h]
+// (ties go to the vertex nearer the goal): a better g pushes a second entry, and a vertex is
+// expanded at its first pop. Every plan() re-reads the costmap (a search from scratch), so
+// updateCells has nothing to do; replan() is a new search to the last goal.
 
 #include "amr/planning/indexed_heap.hpp"
 #include "amr/planning/planner.hpp"
@@ -25,13 +26,12 @@ class AStar final : public Planner {
  private:
   struct Node {
     float g = kInfinity;
-    std::uint32_t handle = 0;
     std::uint32_t tag = 0;  // search << 4 | closed << 3 | direction from the parent
   };
 
   GridGraph graph_;
   std::vector<Node> nodes_;
-  IndexedHeap<Node> open_;
+  LazyHeap open_;
   std::uint32_t search_ = 0;
   bool has_goal_ = false;
   grid::Cell goal_;

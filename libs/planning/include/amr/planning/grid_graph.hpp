@@ -79,6 +79,10 @@ class GridGraph {
   std::uint32_t px(CellIndex v) const { return v % stride_; }
   std::uint32_t py(CellIndex v) const { return v / stride_; }
   std::int64_t offset(int d) const { return offsets_[d]; }
+  /// Row pitch of the padded arrays (width + 2).
+  std::int64_t stride() const { return stride_; }
+  /// The padded factor array (vertexCount() entries), for searches that unroll the neighbours.
+  const float* factorData() const { return factors_.data(); }
   CellIndex neighbour(CellIndex v, int d) const {
     return static_cast<CellIndex>(static_cast<std::int64_t>(v) + offsets_[d]);
   }

@@ -1,10 +1,12 @@
 #pragma once
 
 // Indexed binary min-heap over vertices: insert, update (either way), remove, pop, in
-// O(log n). The handles (each vertex's place in the heap) live in the planner's flat array of
-// per-vertex nodes (member `handle`, next to g and rhs: one cache line per vertex). Membership
-// is checked against the heap itself (handle < size and the entry names the vertex), so a new
-// search is clear() alone: handles are never reset.
+// O(log n); pop is bottom-up (Floyd: the hole sinks to a leaf along the smaller children, a
+// branch-free choice, and the last entry rises from there), half the comparisons. The handles (each
+// vertex's place in the heap) live in the planner's flat array of per-vertex nodes (member
+// `handle`, next to g and rhs: one cache line per vertex). Membership is checked against the heap
+// itself (handle < size and the entry names the vertex), so a new search is clear() alone: handles
+// are never reset.
 
 #include <bit>
 #include <cstddef>
@@ -74,7 +76,38 @@ class IndexedHeap {
       push(cell, key);
     }
   }
-  void pop() { removeAt(0); }
+  void pop() {
+    const CellIndex gone = heap_.front().cell;
+    const Entry last = heap_.back();
+    heap_.pop_back();
+    handle(gone) = kNoCell;
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    if (n == 0) return;
+    Entry* e = heap_.data();
+    std::uint32_t h = 0;
+    std::uint32_t c = 1;
+    while (c + 1 < n) {
+      c += static_cast<std::uint32_t>(e[c + 1].key < e[c].key);
+      e[h] = e[c];
+      handle(e[h].cell) = h;
+      h = c;
+      c = 2 * h + 1;
+    }
+    if (c < n) {
+      e[h] = e[c];
+      handle(e[h].cell) = h;
+      h = c;
+    }
+    while (h > 0) {
+      const std::uint32_t parent = (h - 1) / 2;
+      if (!(last.key < e[parent].key)) break;
+      e[h] = e[parent];
+      handle(e[h].cell) = h;
+      h = parent;
+    }
+    e[h] = last;
+    handle(last.cell) = h;
+  }
   void remove(CellIndex cell) { removeAt(handle(cell)); }
 
  private:
@@ -129,6 +162,67 @@ class IndexedHeap {
 
   std::vector<Entry> heap_;
   std::vector<Node>* nodes_;
+};
+
+/// Min-heap of (key, vertex) without handles, for a search that leaves stale entries behind
+/// instead of updating them (A*: a vertex is expanded at its first pop, later pops of it are
+/// skipped), so moving an entry touches the heap alone, never the node array. Binary with the
+/// bottom-up pop (a 4-ary heap measured slower).
+class LazyHeap {
+ public:
+  struct Entry {
+    std::uint64_t key = 0;  // Key::packed()
+    CellIndex cell = kNoCell;
+  };
+
+  void reserve(std::size_t entries) { heap_.reserve(entries); }
+  void clear() { heap_.clear(); }
+  bool empty() const { return heap_.empty(); }
+  std::size_t size() const { return heap_.size(); }
+  std::size_t memoryBytes() const { return heap_.capacity() * sizeof(Entry); }
+  const Entry& top() const { return heap_.front(); }
+
+  void push(std::uint64_t key, CellIndex cell) {
+    auto h = static_cast<std::uint32_t>(heap_.size());
+    heap_.emplace_back();
+    Entry* e = heap_.data();
+    while (h > 0) {
+      const std::uint32_t parent = (h - 1) / 2;
+      if (!(key < e[parent].key)) break;
+      e[h] = e[parent];
+      h = parent;
+    }
+    e[h] = {key, cell};
+  }
+  void pop() {
+    const Entry last = heap_.back();
+    heap_.pop_back();
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    if (n == 0) return;
+    Entry* e = heap_.data();
+    std::uint32_t h = 0;
+    std::uint32_t c = 1;
+    while (c + 1 < n) {
+      c += static_cast<std::uint32_t>(e[c + 1].key < e[c].key);
+      e[h] = e[c];
+      h = c;
+      c = 2 * h + 1;
+    }
+    if (c < n) {
+      e[h] = e[c];
+      h = c;
+    }
+    while (h > 0) {
+      const std::uint32_t parent = (h - 1) / 2;
+      if (!(last.key < e[parent].key)) break;
+      e[h] = e[parent];
+      h = parent;
+    }
+    e[h] = last;
+  }
+
+ private:
+  std::vector<Entry> heap_;
 };
 
 }  // namespace amr::planning
