@@ -313,8 +313,6 @@ void PlannerNode::tick() {
     status_.cost = 0.0;
     status_.length_m = 0.0;
   }
-  if (r.status != planning::StepStatus::kOk && r.searched)
-    node_.log().warn("{}: {}", codeName(code), r.reason);
   setStatus(code, r.reason, r.new_path);
 }
 
@@ -322,6 +320,8 @@ void PlannerNode::setStatus(std::uint8_t code, const std::string& reason, bool f
   const bool changed = code != status_.code || reason != status_.reason;
   status_.code = code;
   status_.reason = reason;
+  if (changed && (code == C::NO_PATH || code == C::INVALID_START))
+    node_.log().warn("{}: {}", codeName(code), reason);  // once per change, not per retry
   if (changed || force) {
     publishStatus();
     diagnostics_.forceUpdate();

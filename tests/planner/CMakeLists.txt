@@ -1,0 +1,10 @@
+# amr_planner (nodes/planner): the node fed over DDS by the test (goal statuses, updates, a
+# replan), and the issue's process test beside the simulator, fusion, mapping and the global
+# costmap (own domain).
+amr_add_test(test_planner_node
+  SOURCES test_planner_node.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 120)
+target_include_directories(test_planner_node PRIVATE
+  ${AMR_SOURCE_DIR}/tests/common ${AMR_SOURCE_DIR}/tests/costmap_node)
+add_dependencies(test_planner_node amr_planner)
