@@ -8,3 +8,12 @@ amr_add_test(test_planner_node
 target_include_directories(test_planner_node PRIVATE
   ${AMR_SOURCE_DIR}/tests/common ${AMR_SOURCE_DIR}/tests/costmap_node)
 add_dependencies(test_planner_node amr_planner)
+
+amr_add_test(test_planner_sim
+  SOURCES test_planner_sim.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 180)
+target_include_directories(test_planner_sim PRIVATE
+  ${AMR_SOURCE_DIR}/tests/common ${AMR_SOURCE_DIR}/tests/costmap_node)
+add_dependencies(test_planner_sim amr_planner amr_costmap_node amr_mapping amr_simulator
+  amr_robot_state_publisher amr_scan_fusion amr_odom_fusion)
