@@ -29,13 +29,49 @@ void LocalGoalTracker::setPath(std::span<const geometry::Pose2> path) {
   }
 }
 
+bool LocalGoalTracker::enterAhead(const Eigen::Vector2d& robot_m, double radius_m,
+                                  std::size_t& segment, double& t) const {
+  // The path ahead within 2 radii of arc (the robot got ahead of its local goal): where it
+  // first enters the circle.
+  const double r2 = radius_m * radius_m;
+  const double limit_arc = goal_.arc_m + 2.0 * radius_m;
+  std::size_t s = segment;
+  double from = t;
+  while (s + 1 < points_.size() && arc_[s] <= limit_arc) {
+    const Eigen::Vector2d a = points_[s];
+    const Eigen::Vector2d d = points_[s + 1] - a;
+    const Eigen::Vector2d f = a - robot_m;
+    const double qa = d.squaredNorm();
+    const double qb = 2.0 * f.dot(d);
+    const double qc = f.squaredNorm() - r2;
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc >= 0.0) {
+      const double root = std::sqrt(disc);
+      const double t_enter = std::max(from, (-qb - root) / (2.0 * qa));
+      const double t_exit = (-qb + root) / (2.0 * qa);
+      if (t_enter <= t_exit && t_enter <= 1.0 && t_exit >= from) {
+        segment = s;
+        t = t_enter;
+        return true;
+      }
+    }
+    ++s;
+    from = 0.0;
+  }
+  return false;
+}
+
 const LocalGoal& LocalGoalTracker::update(const Eigen::Vector2d& robot_m, double radius_m) {
   if (points_.size() < 2) return goal_;
   const double r2 = radius_m * radius_m;
-  // Outside the circle already: hold (never jump back, nor forward past unseen path).
-  if ((goal_.position_m - robot_m).squaredNorm() > r2) return goal_;
   std::size_t segment = goal_.segment;
   double t = t_;
+  if ((goal_.position_m - robot_m).squaredNorm() > r2 &&
+      !enterAhead(robot_m, radius_m, segment, t)) {
+    // Outside the circle and no path ahead within reach re-enters it: hold (the robot was
+    // pushed off the path and is drawn back to the local goal).
+    return goal_;
+  }
   while (segment + 1 < points_.size()) {
     const Eigen::Vector2d a = points_[segment];
     const Eigen::Vector2d d = points_[segment + 1] - a;

@@ -27,8 +27,9 @@ class LocalGoalTracker {
   /// A new path (odom frame): the search starts again at its first pose. Allocates here only.
   void setPath(std::span<const geometry::Pose2> path);
   /// Moves the local goal forward for the robot at `robot_m`; never backwards along the path.
-  /// With the previous local goal outside the circle (the robot was pushed off the path) it
-  /// stays where it is, so the robot is drawn back to it.
+  /// With the previous local goal outside the circle, the search goes on from where the path
+  /// ahead (within 2 radii of arc) enters the circle (the robot got ahead of it); if none does
+  /// (the robot was pushed off the path) it stays, so the robot is drawn back to it.
   const LocalGoal& update(const Eigen::Vector2d& robot_m, double radius_m);
 
   const LocalGoal& current() const { return goal_; }
@@ -38,6 +39,9 @@ class LocalGoalTracker {
   std::span<const Eigen::Vector2d> points() const { return points_; }
 
  private:
+  bool enterAhead(const Eigen::Vector2d& robot_m, double radius_m, std::size_t& segment,
+                  double& t) const;
+
   std::vector<Eigen::Vector2d> points_;
   std::vector<double> arc_;  // cumulative arc length at each pose
   geometry::Pose2 final_;
