@@ -15,7 +15,8 @@ namespace amr::planner_node {
 namespace {
 
 using C = msg::PlannerStatusConstants;
-constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
+constexpr double kRecentS = 5.0;              // a problem this recent makes its status WARN
+constexpr std::size_t kMaxEarlyUpdates = 10;  // the catalogue's history of updates
 
 double steadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -121,12 +122,9 @@ PlannerNode::PlannerNode(Node& node, const Params& p)
   costmap_sub_ = node.createSubscription(
       topics::kGlobalCostmap,
       [this](const msg::OccupancyGrid& m, const dds::SampleInfo&) { onCostmap(m); });
-  // The catalogue's reader keeps one update; a deeper history (same match) loses none of a
-  // burst between two spins: each holds only the cells of its own cycle.
-  dds::Qos updates_qos = topics::kGlobalCostmapUpdates.qos.reader;
-  updates_qos.depth = 10;
-  updates_sub_ = node.createSubscription<msg::OccupancyGridUpdate>(
-      topics::kGlobalCostmapUpdates.name, updates_qos,
+  // The catalogue keeps the last 10 updates (writer and reader): a late joiner gets them too.
+  updates_sub_ = node.createSubscription(
+      topics::kGlobalCostmapUpdates,
       [this](const msg::OccupancyGridUpdate& m, const dds::SampleInfo&) { onUpdate(m); });
   goal_pose_sub_ = node.createSubscription(
       topics::kGoalPose,
@@ -159,32 +157,47 @@ void PlannerNode::onCostmap(const msg::OccupancyGrid& m) {
                      scratch_.height(), scratch_.resolution(),
                      p_.planner.algorithm == planning::Algorithm::kAStar ? "A*" : "D* Lite");
   }
+  // Updates that came before this costmap (the latched ones of a late joiner arrive in any
+  // order with it): those stamped after it belong on top of it.
+  for (const UpdateInput& u : early_) {
+    if (u.stamp_ns >= full_stamp_ns_) applyUpdate(u);
+  }
+  early_.clear();
+}
+
+void PlannerNode::applyUpdate(const UpdateInput& u) {
+  const planning::UpdateStatus st = planner_.applyUpdate(u.x, u.y, u.width, u.height, u.costs);
+  if (st != planning::UpdateStatus::kApplied) {
+    update_rejected_.note(node_.nowNs(), "update " + std::to_string(u.width) + "x" +
+                                             std::to_string(u.height) + " at (" +
+                                             std::to_string(u.x) + ", " + std::to_string(u.y) +
+                                             "): " + std::string(planning::toString(st)) +
+                                             "; waiting for the next full costmap");
+    return;
+  }
+  ++updates_applied_;
 }
 
 void PlannerNode::onUpdate(const msg::OccupancyGridUpdate& m) {
   ++updates_received_;
   fromMsg(m, update_);
-  const std::int64_t now = node_.nowNs();
-  const std::string box = std::to_string(update_.width) + "x" + std::to_string(update_.height) +
-                          " at (" + std::to_string(update_.x) + ", " + std::to_string(update_.y) +
-                          ")";
   if (update_.frame_id != p_.global_frame) {
-    update_rejected_.note(now, "frame '" + update_.frame_id + "', not '" + p_.global_frame + "'");
+    update_rejected_.note(node_.nowNs(),
+                          "frame '" + update_.frame_id + "', not '" + p_.global_frame + "'");
     return;
   }
-  if (planner_.hasCostmap() && update_.stamp_ns < full_stamp_ns_) {
-    // The latched update of before the latest full costmap (delivered after it): stale.
-    update_rejected_.note(now, "update " + box + " older than the full costmap");
+  if (!planner_.hasCostmap()) {
+    // Kept (a few) for the first full costmap, which may be on its way.
+    ++updates_early_;
+    if (early_.size() >= kMaxEarlyUpdates) early_.erase(early_.begin());
+    early_.push_back(update_);
     return;
   }
-  const planning::UpdateStatus st =
-      planner_.applyUpdate(update_.x, update_.y, update_.width, update_.height, update_.costs);
-  if (st != planning::UpdateStatus::kApplied) {
-    update_rejected_.note(now, "update " + box + ": " + std::string(planning::toString(st)) +
-                                   "; waiting for the next full costmap");
+  if (update_.stamp_ns < full_stamp_ns_) {
+    ++updates_stale_;  // for an older geometry (latched, delivered after the full costmap)
     return;
   }
-  ++updates_applied_;
+  applyUpdate(update_);
 }
 
 void PlannerNode::onGoalPose(const msg::PoseStamped& m) {
@@ -361,6 +374,8 @@ void PlannerNode::reportCostmap(DiagnosticStatusBuilder& s) {
   s.add("updates_received", updates_received_);
   s.add("updates_applied", updates_applied_);
   s.add("updates_rejected", update_rejected_.count);
+  s.add("updates_before_costmap", updates_early_);
+  s.add("updates_stale", updates_stale_);
   s.add("pending_cells", static_cast<std::uint64_t>(planner_.pendingCells()));
   if (!costmap_rejected_.detail.empty()) s.add("last_rejection", costmap_rejected_.detail);
   if (!update_rejected_.detail.empty()) s.add("last_update_rejection", update_rejected_.detail);

@@ -1,8 +1,9 @@
 // amr_planner: the global planner (docs/planning.md, The amr_planner node). A thin shell around
 // planning::GlobalPlanner:
-//  - inputs: /global_costmap/costmap (latched; every full costmap resyncs) and its updates (an
-//    update before any full costmap, older than it or not fitting it is refused, counted, and
-//    the node waits for the next full costmap); goals on /goal_pose (RViz) and planner/goal (the
+//  - inputs: /global_costmap/costmap (latched; every full costmap resyncs) and its updates
+//    (those before the first full costmap wait for it; one older than the full costmap is
+//    dropped; one not fitting it is refused, counted, and the node waits for the next full
+//    costmap); goals on /goal_pose (RViz) and planner/goal (the
 //    navigator, with an id, a tolerance and cancel); the robot's pose from tf (global_frame ->
 //    robot_base_frame, latest).
 //  - a timer at max_rate_hz calls GlobalPlanner::update() (and a goal at once); the plan time is
@@ -56,6 +57,7 @@ class PlannerNode {
 
   void onCostmap(const msg::OccupancyGrid& m);
   void onUpdate(const msg::OccupancyGridUpdate& m);
+  void applyUpdate(const UpdateInput& u);
   void onGoalPose(const msg::PoseStamped& m);
   void onPlannerGoal(const msg::PlannerGoal& m);
   void handleGoal(const std::string& goal_id, const GoalInput& in, double tolerance_m);
@@ -85,7 +87,10 @@ class PlannerNode {
   InputProblem costmap_rejected_;
   std::uint64_t updates_received_ = 0;
   std::uint64_t updates_applied_ = 0;
-  InputProblem update_rejected_;  // before a full costmap, older than it, not fitting it
+  InputProblem update_rejected_;     // another frame, not fitting the costmap
+  std::uint64_t updates_early_ = 0;  // before any full costmap (kept for it)
+  std::uint64_t updates_stale_ = 0;  // stamped before the current full costmap: dropped
+  std::vector<UpdateInput> early_;
   std::uint64_t goals_received_ = 0;
   std::uint64_t goals_accepted_ = 0;
   std::uint64_t goals_moved_ = 0;

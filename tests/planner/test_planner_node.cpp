@@ -1,8 +1,9 @@
 // amr_planner alone, fed over DDS by the test (own domain): the costmap and its updates, the
 // robot fixed by /tf_static (map -> base_footprint at (1, 1)). Every goal-validation status on
 // planner/status with its reason and no /plan for rejected or unreachable goals; a moved goal;
-// an update before the first costmap and one outside it refused and counted; an update that
-// blocks the path gives a new /plan around it; a cancel clears the goal.
+// updates before the first costmap kept for it (applied when stamped after it), one outside it
+// refused and counted; an update that blocks the path gives a new /plan around it; a cancel
+// clears the goal.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -115,10 +116,11 @@ TEST(PlannerNode, GoalStatusesUpdatesAndReplanOverDds) {
   ASSERT_TRUE(probe.spinUntil([&] { return probe.status(costmap_task) != nullptr; }, 20s)) << out();
   ASSERT_TRUE(probe.goalsMatched(5s));
 
-  // Before any costmap: an update is refused and counted, a goal rejected with the reason.
-  feed.sendUpdate(10, 10, 5, 5, 100, 5);
-  ASSERT_TRUE(
-      probe.spinUntil([&] { return probe.counter(costmap_task, "updates_rejected") >= 1; }, 10s))
+  // Before any costmap: updates wait for it (counted), a goal is rejected with the reason.
+  feed.sendUpdate(10, 10, 5, 5, 100, 5);   // older than the costmap (stamp 10): dropped then
+  feed.sendUpdate(10, 70, 5, 5, 100, 15);  // newer: applied on top of it
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return probe.counter(costmap_task, "updates_before_costmap") >= 2; }, 10s))
       << out();
   EXPECT_EQ(probe.counter(costmap_task, "updates_applied"), 0);
   const Status* waiting = probe.status(costmap_task);
@@ -131,6 +133,8 @@ TEST(PlannerNode, GoalStatusesUpdatesAndReplanOverDds) {
   feed.sendCostmap(10);
   ASSERT_TRUE(probe.spinUntil([&] { return probe.counter(costmap_task, "accepted") >= 1; }, 10s))
       << out();
+  EXPECT_EQ(probe.counter(costmap_task, "updates_applied"), 1) << "the one stamped after it";
+  EXPECT_EQ(probe.counter(costmap_task, "updates_rejected"), 0);
   const Status* accepted = probe.status(costmap_task);
   ASSERT_NE(accepted, nullptr);
   EXPECT_EQ(accepted->values.at("size"), "100x80");
