@@ -38,7 +38,7 @@ constexpr double kAppearS = 12.0;  // sim time: the first plan must come before 
 constexpr double kClearM = 0.1;    // a replanned path keeps this far out of the box
 
 std::string writeScenario() {
-  const std::string path = "/tmp/" + amr::test::unique("planner_appearing") + ".yaml";
+  std::string path = "/tmp/" + amr::test::unique("planner_appearing") + ".yaml";
   std::ofstream f(path);
   f << "name: planner_appearing\n"
     << "description: a box appears on the planned path 2 m ahead of the robot\n"
