@@ -198,6 +198,7 @@ void PlannerNode::onUpdate(const msg::OccupancyGridUpdate& m) {
     return;
   }
   applyUpdate(update_);
+  tick();  // replan now if the rate limit allows, not at the next timer tick
 }
 
 void PlannerNode::onGoalPose(const msg::PoseStamped& m) {

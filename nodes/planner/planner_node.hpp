@@ -6,7 +6,8 @@
 //    costmap); goals on /goal_pose (RViz) and planner/goal (the
 //    navigator, with an id, a tolerance and cancel); the robot's pose from tf (global_frame ->
 //    robot_base_frame, latest).
-//  - a timer at max_rate_hz calls GlobalPlanner::update() (and a goal at once); the plan time is
+//  - a timer at max_rate_hz calls GlobalPlanner::update(), and so do a goal and every applied
+//    update at once (the library's rate limit decides whether to search); the plan time is
 //    measured here, around update(), on the steady clock (the library takes no clock).
 //  - outputs: /plan (nav_msgs/Path in global_frame) when a new path is produced, planner/status
 //    on every change, /diagnostics (plan time, expansions, rejected inputs).
