@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The demo: the simulated Scout mini in the corridor_static scenario (config/launch/demo.yaml:
 # simulator, robot_state_publisher, odom_fusion, scan_fusion, mapping, global and local
-# costmaps, obstacle_tracker, scan_monitor), inspected with the CLI.
+# costmaps, obstacle_tracker, planner, scan_monitor), inspected with the CLI.
 # Navigation nodes do not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic
 # pub, 0.3 m/s straight ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
 # 0 = run until Ctrl-C) and prints a summary.
@@ -59,6 +59,15 @@ fused_pose=$(position /odometry/filtered || true)
 amcl_pose=$(position /amcl_pose || true)
 # Confirmed tracks in one /tracked_obstacles message (corridor_static has only static obstacles).
 tracks=$("$BIN/amr" topic echo /tracked_obstacles --once --timeout 5 2>/dev/null | grep -c "moving:" || true)
+# A goal down the corridor for amr_planner; its latched planner/status says what it made of it.
+"$BIN/amr" topic pub /goal_pose geometry_msgs/msg/PoseStamped \
+  "{header: {frame_id: map}, pose: {position: {x: 12.0, y: 0.0}, orientation: {w: 1.0}}}" \
+  -r 2 --times 2 >/dev/null || true
+sleep 1
+plan_summary=$("$BIN/amr" topic echo /planner/status --once --timeout 5 2>/dev/null |
+  awk '/^ *status:/ {s=$2} /^ *length_m:/ {l=$2} /^ *plan_time_ms:/ {t=$2} /^ *expansions:/ {e=$2}
+       END {if (s != "") printf "status %s (2 = ok), %.2f m, %.2f ms, %s expansions", s, l, t, e}' ||
+  true)
 
 if [ "$SECONDS_TO_RUN" = "0" ]; then
   echo "=== demo running; Ctrl-C to stop"
@@ -84,5 +93,6 @@ echo "  /odom after drive:   ${odom_pose:-?} m (encoder odometry, starts at (0, 
 echo "  /odometry/filtered:  ${fused_pose:-?} m (wheels + IMU, amr_odom_fusion; owns odom tf)"
 echo "  /amcl_pose:          ${amcl_pose:-?} m (amr_mapping's localization in the cim_lab map)"
 echo "  /tracked_obstacles:  ${tracks:-?} confirmed tracks in one message (amr_obstacle_tracker)"
+echo "  planner/status:      ${plan_summary:-?} (amr_planner, /goal_pose (12, 0))"
 echo "  collisions:          ${collisions}"
 echo "=== demo done"

@@ -2,8 +2,9 @@
 # transforms, the odometry fusion (it owns odom -> base_footprint: the simulator's is off in
 # ../params/demo.yaml), the scan fusion (both lidars and depth cameras into /scan), the
 # localization in the cim_lab map (amr_mapping: /map, /amcl_pose, map -> odom), the global and
-# local costmaps (amr_costmap), the moving-obstacle tracker (amr_obstacle_tracker), and a monitor
-# that reports the front lidar on /diagnostics. All on sim time.
+# local costmaps (amr_costmap), the moving-obstacle tracker (amr_obstacle_tracker), the global
+# planner (amr_planner: /goal_pose -> /plan), and a monitor that reports the front lidar on
+# /diagnostics. All on sim time.
 nodes:
   - executable: amr_simulator
     name: simulator
@@ -43,6 +44,11 @@ nodes:
   - executable: amr_obstacle_tracker
     name: obstacle_tracker
     params_file: ../params/obstacle_tracker.yaml
+    parameters:
+      use_sim_time: true
+  - executable: amr_planner
+    name: planner
+    params_file: ../params/planner.yaml
     parameters:
       use_sim_time: true
   - executable: amr_scan_monitor
