@@ -1,6 +1,7 @@
 #include "amr/planning/astar.hpp"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 namespace amr::planning {
@@ -59,15 +60,20 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
   bool found = false;
   while (!open_.empty()) {
     const CellIndex u = open_.top().cell;
-    open_.pop();
     Node& nu = nodes[u];
-    if (nu.tag >= closed_tag) continue;  // a stale entry: u was expanded at a smaller g
+    if (nu.tag >= closed_tag) {  // a stale entry: u was expanded at a smaller g
+      open_.pop();
+      continue;
+    }
     nu.tag |= 8U;
     ++out.expansions;
     if (u == t) {
       found = true;
       break;
     }
+    // u stays on top while its successors are found: the smallest of them replaces it.
+    std::array<LazyHeap::Entry, 8> pushed;
+    int pushed_count = 0;
     const auto ux = static_cast<std::int64_t>(graph_.px(u));
     const auto uy = static_cast<std::int64_t>(graph_.py(u));
     const float gu = nu.g;
@@ -93,7 +99,7 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
       const float h = GridGraph::heuristic(static_cast<std::uint32_t>(ux + kDirX[d]),
                                            static_cast<std::uint32_t>(uy + kDirY[d]), gx, gy);
       // Already queued: a second entry, with a smaller key (the same h), pops first.
-      open_.push(Key{gv + h, h}.packed(), v);
+      pushed[pushed_count++] = {Key{gv + h, h}.packed(), v};
     };
     if (oe) relax(0, fe);
     if (ow) relax(1, fw);
@@ -103,6 +109,18 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
     if (ow && os && f[-stride - 1] != kInfinity) relax(5, kSqrt2 * f[-stride - 1]);
     if (oe && os && f[1 - stride] != kInfinity) relax(6, kSqrt2 * f[1 - stride]);
     if (ow && on && f[stride - 1] != kInfinity) relax(7, kSqrt2 * f[stride - 1]);
+    if (pushed_count == 0) {
+      open_.pop();
+      continue;
+    }
+    int best = 0;
+    for (int i = 1; i < pushed_count; ++i) {
+      if (pushed[i].key < pushed[best].key) best = i;
+    }
+    open_.replaceTop(pushed[best].key, pushed[best].cell);
+    for (int i = 0; i < pushed_count; ++i) {
+      if (i != best) open_.push(pushed[i].key, pushed[i].cell);
+    }
   }
   if (!found) {
     out.status = PlanStatus::kNoPath;

@@ -1,6 +1,7 @@
 #include "amr/planning/dstar_lite.hpp"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 namespace amr::planning {
@@ -10,6 +11,8 @@ namespace {
 // of float sums along paths of thousands of cells: without it a vertex of the shortest path
 // can key one ulp above the start and keep a stale g (the benchmark checks costs against A*).
 constexpr float kKeySlack = 1e-4F;
+// For the diagonals (d >= 4), the bits of the two straight directions beside them.
+constexpr std::array<unsigned, 8> kDiagonalSides = {0, 0, 0, 0, 1U | 4U, 2U | 8U, 1U | 8U, 2U | 4U};
 }  // namespace
 
 DStarLite::DStarLite(const costmap::Costmap& costmap, const PlannerParams& params)
@@ -57,6 +60,8 @@ void DStarLite::updateQueue(CellIndex u, std::uint32_t x, std::uint32_t y) {
 std::size_t DStarLite::computeShortestPath() {
   std::size_t expansions = 0;
   Node* nodes = nodes_.data();
+  const float* factors = graph_.factorData();
+  const std::int64_t stride = graph_.stride();
   while (!open_.empty()) {
     const IndexedHeap<Node>::Entry top = open_.top();
     // Line 10' with the slack (see kKeySlack): expanding a thin band more is always allowed.
@@ -82,18 +87,61 @@ std::size_t DStarLite::computeShortestPath() {
     Node& nu = nodes[u];
     if (nu.g > nu.rhs) {
       nu.g = nu.rhs;
-      open_.pop();
-      if (factor_u == kInfinity) continue;
+      if (factor_u == kInfinity) {
+        open_.pop();
+        continue;
+      }
+      // u stays on top while its predecessors are updated; the smallest new entry replaces it
+      // (mostly without a sift), the other new ones are pushed.
+      std::array<IndexedHeap<Node>::Entry, 8> pushed;
+      int pushed_count = 0;
+      const float g_u = nu.g;
+      const float* f = factors + u;
+      // Bits 0-3: the straight neighbours enterable; a diagonal needs the two beside it.
+      const unsigned open = static_cast<unsigned>(f[1] != kInfinity) |
+                            static_cast<unsigned>(f[-1] != kInfinity) << 1U |
+                            static_cast<unsigned>(f[stride] != kInfinity) << 2U |
+                            static_cast<unsigned>(f[-stride] != kInfinity) << 3U;
       for (int d = 0; d < 8; ++d) {
-        const CellIndex s = graph_.neighbour(u, d);
-        if (s == goal_ || !hasEdgesOut(s)) continue;
-        if (d >= 4 && !graph_.diagonalOpen(u, d)) continue;
-        const float candidate = kStep[d] * factor_u + nu.g;
-        if (candidate < nodes[s].rhs) {
-          nodes[s].rhs = candidate;
+        const std::int64_t off = graph_.offset(d);
+        const CellIndex s = u + static_cast<CellIndex>(off);
+        if (d >= 4 && (open & kDiagonalSides[d]) != kDiagonalSides[d]) continue;
+        if (s == goal_ || (f[off] == kInfinity && s != start_)) continue;
+        const float candidate = kStep[d] * factor_u + g_u;
+        Node& n = nodes[s];
+        if (!(candidate < n.rhs)) continue;
+        n.rhs = candidate;
+        if (open_.contains(s)) {
           updateQueue(s, static_cast<std::uint32_t>(static_cast<std::int64_t>(ux) + kDirX[d]),
                       static_cast<std::uint32_t>(static_cast<std::int64_t>(uy) + kDirY[d]));
+        } else if (n.g != candidate) {
+          pushed[pushed_count++] = {
+              calculateKey(s, static_cast<std::uint32_t>(static_cast<std::int64_t>(ux) + kDirX[d]),
+                           static_cast<std::uint32_t>(static_cast<std::int64_t>(uy) + kDirY[d])),
+              s};
         }
+      }
+      const bool u_on_top = open_.top().cell == u;  // unless rounding put a successor above u
+      if (pushed_count == 0) {
+        if (u_on_top) {
+          open_.pop();
+        } else {
+          open_.remove(u);
+        }
+        continue;
+      }
+      int best = 0;
+      for (int i = 1; i < pushed_count; ++i) {
+        if (pushed[i].key < pushed[best].key) best = i;
+      }
+      if (u_on_top) {
+        open_.replaceTop(pushed[best].cell, pushed[best].key);
+      } else {
+        open_.remove(u);
+        open_.push(pushed[best].cell, pushed[best].key);
+      }
+      for (int i = 0; i < pushed_count; ++i) {
+        if (i != best) open_.push(pushed[i].cell, pushed[i].key);
       }
     } else {
       const float g_old = nu.g;

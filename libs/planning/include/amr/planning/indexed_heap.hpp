@@ -82,33 +82,23 @@ class IndexedHeap {
     heap_.pop_back();
     handle(gone) = kNoCell;
     const auto n = static_cast<std::uint32_t>(heap_.size());
-    if (n == 0) return;
-    Entry* e = heap_.data();
-    std::uint32_t h = 0;
-    std::uint32_t c = 1;
-    while (c + 1 < n) {
-      c += static_cast<std::uint32_t>(e[c + 1].key < e[c].key);
-      e[h] = e[c];
-      handle(e[h].cell) = h;
-      h = c;
-      c = 2 * h + 1;
-    }
-    if (c < n) {
-      e[h] = e[c];
-      handle(e[h].cell) = h;
-      h = c;
-    }
-    while (h > 0) {
-      const std::uint32_t parent = (h - 1) / 2;
-      if (!(last.key < e[parent].key)) break;
-      e[h] = e[parent];
-      handle(e[h].cell) = h;
-      h = parent;
-    }
-    e[h] = last;
-    handle(last.cell) = h;
+    if (n > 0) sinkAndRise(0, n, last);
   }
   void remove(CellIndex cell) { removeAt(handle(cell)); }
+  /// pop() then push(cell, key) in one sift (cell not in the heap), which stops at once when
+  /// the new key is below the root's children.
+  void replaceTop(CellIndex cell, const Key& key) {
+    handle(heap_.front().cell) = kNoCell;
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    Entry* e = heap_.data();
+    const Entry x{key, cell};
+    if ((n < 2 || !(e[1].key < key)) && (n < 3 || !(e[2].key < key))) {
+      e[0] = x;
+      handle(cell) = 0;
+      return;
+    }
+    sinkAndRise(0, n, x);
+  }
 
  private:
   void removeAt(std::uint32_t h) {
@@ -128,6 +118,32 @@ class IndexedHeap {
       heap_.pop_back();
     }
     handle(gone) = kNoCell;
+  }
+  // The hole at h sinks to a leaf along the smaller children (branch-free), then x rises.
+  void sinkAndRise(std::uint32_t h, std::uint32_t n, const Entry& x) {
+    Entry* e = heap_.data();
+    std::uint32_t c = 2 * h + 1;
+    while (c + 1 < n) {
+      c += static_cast<std::uint32_t>(e[c + 1].key < e[c].key);
+      e[h] = e[c];
+      handle(e[h].cell) = h;
+      h = c;
+      c = 2 * h + 1;
+    }
+    if (c < n) {
+      e[h] = e[c];
+      handle(e[h].cell) = h;
+      h = c;
+    }
+    while (h > 0) {
+      const std::uint32_t parent = (h - 1) / 2;
+      if (!(x.key < e[parent].key)) break;
+      e[h] = e[parent];
+      handle(e[h].cell) = h;
+      h = parent;
+    }
+    e[h] = x;
+    handle(x.cell) = h;
   }
   void siftUp(std::uint32_t h) {
     const Entry e = heap_[h];
@@ -194,14 +210,30 @@ class LazyHeap {
     }
     e[h] = {key, cell};
   }
+  /// pop() then push(key, cell) in one sift from the root, which stops early when the new key
+  /// is small (A*'s best successor often becomes the new top).
+  void replaceTop(std::uint64_t key, CellIndex cell) {
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    Entry* e = heap_.data();
+    if ((n < 2 || key <= e[1].key) && (n < 3 || key <= e[2].key)) {
+      e[0] = {key, cell};
+      return;
+    }
+    sinkAndRise(0, n, {key, cell});
+  }
   void pop() {
     const Entry last = heap_.back();
     heap_.pop_back();
     const auto n = static_cast<std::uint32_t>(heap_.size());
     if (n == 0) return;
+    sinkAndRise(0, n, last);
+  }
+
+ private:
+  // The hole at h sinks to a leaf along the smaller children, then x rises from there.
+  void sinkAndRise(std::uint32_t h, std::uint32_t n, const Entry& x) {
     Entry* e = heap_.data();
-    std::uint32_t h = 0;
-    std::uint32_t c = 1;
+    std::uint32_t c = 2 * h + 1;
     while (c + 1 < n) {
       c += static_cast<std::uint32_t>(e[c + 1].key < e[c].key);
       e[h] = e[c];
@@ -214,14 +246,13 @@ class LazyHeap {
     }
     while (h > 0) {
       const std::uint32_t parent = (h - 1) / 2;
-      if (!(last.key < e[parent].key)) break;
+      if (!(x.key < e[parent].key)) break;
       e[h] = e[parent];
       h = parent;
     }
-    e[h] = last;
+    e[h] = x;
   }
 
- private:
   std::vector<Entry> heap_;
 };
 
