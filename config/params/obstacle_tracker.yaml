@@ -49,6 +49,7 @@ obstacle_tracker:
       max_association_distance_m: 0.8
       min_gate_radius_m: 0.25
       use_track_radius: true
+      viewpoint_offset_m: 0.41
       confirm_hits: 3
       max_misses: 8
       moving_speed_mps: 0.2

@@ -243,6 +243,13 @@ void ObstacleTrackerNode::declareParams(params::Registry& r, Params& p) {
   t.declare("use_track_radius", tp.use_track_radius,
             {.description = "a confirmed track's narrower detection (partly hidden) is re-placed "
                             "with the track's radius"});
+  t.declare("viewpoint_offset_m", tp.viewpoint_offset_m,
+            {.description = "distance of the lidars from the robot's centre, which silhouettes "
+                            "are measured from: a measurement at range d gets radius * "
+                            "(offset / d)^2 more noise (0: off)",
+             .unit = "m",
+             .min = 0.0,
+             .max = 10.0});
   t.declare("confirm_hits", tp.confirm_hits,
             {.description = "N: a track is confirmed (published) after N associated frames",
              .min = 1.0,

@@ -78,22 +78,29 @@ void PerceptionStage::onStep(const harness::StepOutput& step, harness::Harness& 
   // before the merge's stamp (its last ray). Its time is the middle of that span.
   const std::int64_t stamp =
       out_.scan.stamp_ns - static_cast<std::int64_t>(0.5e9 * out_.scan.scan_time_s);
+  // The merged scan is in base_footprint at its own stamp (every ray de-skewed to it): it is
+  // placed in odom with the pose at that stamp, as amr_obstacle_tracker does with the cloud's
+  // stamp; placing it with the pose at the middle time instead shifted everything by the robot's
+  // motion over half a revolution (3.6 cm at 0.5 m/s, 0.07 rad turning at 1 rad/s), a shift
+  // that changes sign when the robot reverses and comes and goes with each turn.
+  const auto odom_end = h.tf().lookup("odom", "base_footprint", tf::TimePoint{out_.scan.stamp_ns});
   const auto odom = h.tf().lookup("odom", "base_footprint", tf::TimePoint{stamp});
-  if (!odom.ok()) return;
-  const Pose2 pose = toPose2(odom->transform);
+  if (!odom.ok() || !odom_end.ok()) return;
+  const Pose2 pose_end = toPose2(odom_end->transform);
+  const Pose2 pose = toPose2(odom->transform);  // the robot at the window's time (truth, traces)
 
   const auto t0 = std::chrono::steady_clock::now();
   obs_.clear();
   // The tracker's window shows the latest merged scan only: marks of the obstacle layer persist
   // until a ray clears them, which leaves a moving object's trail in the window.
   if (fresh_window) obstacles->reset();
-  costmap::appendScan(out_.scan, pose, 0.2, obs_);
+  costmap::appendScan(out_.scan, pose_end, 0.2, obs_);
   obstacles->addObservation(obs_);
-  window.update(pose.x, pose.y);
+  window.update(pose_end.x, pose_end.y);
   Frame f;
   f.t_ns = stamp;
   f.odom = pose;
-  f.tracks = tracker.update(window.costmap(), pose, stamp);
+  f.tracks = tracker.update(window.costmap(), pose_end, stamp);
   update_time += std::chrono::steady_clock::now() - t0;
   f.all_tracks = tracker.tracks();
   f.detections = tracker.detections();

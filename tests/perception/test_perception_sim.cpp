@@ -170,10 +170,8 @@ struct AccuracyCase {
 // corridor over about 3 m of it. The robot stands at (6.2, 0), or drives to and fro between x 6.0
 // and 7.0 at 0.5 m/s. Along: the box comes along the corridor's north half towards the robot (on
 // the south half) and passes it; the robot stands at x 4 or drives east from x 2 at 0.5 m/s.
-// DISABLED_ until every case meets the bound: along at 1.0 m/s standing (RMS v 0.105: the
-// measurement is biased while the box passes beside the robot) does not yet (docs/perception.md,
-// Moving obstacles). Run it with --gtest_also_run_disabled_tests to print the table.
-TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
+// Prints the table of docs/perception.md (Moving obstacles, Figures).
+TEST(PerceptionSim, AccuracyOfABoxAcrossAndAlongTheCorridor) {
   std::printf(
       "moving box 0.5 x 0.5 m, local window 6 m, lidars merged; errors 1 s after a track's "
       "confirmation (and 1 s after the box's last change of velocity)\n"
@@ -262,13 +260,11 @@ TEST(PerceptionSim, DISABLED_AccuracyOfABoxAcrossAndAlongTheCorridor) {
 // corridor_static driven end to end (x 1 -> 27) at 0.5 m/s, weaving past its four static
 // obstacles, with a full turn in place at 1 rad/s at x 4, 12.5, 18 and 24. Every track flagged
 // "moving" is false (nothing moves); counted once per id.
-// DISABLED_: 8 ids flagged moving in 1.31 min (bound 1.31): wall stretches 1-2 m away,
-// mostly within 5 s after an in-place turn; the wheel odometry's systematic scale error
-// (its yaw error in the turns) moves the walls in odom faster than the background follows
-// (with AMR_PERCEPTION_ODOM_SCALE_ERROR=0: 2, with AMR_PERCEPTION_ODOM_SLIP=0 too: 0; see
-// docs/perception.md, Moving obstacles). AMR_PERCEPTION_TRACE=static lists them and the
-// odometry's drift (along / across the heading).
-TEST(PerceptionSim, DISABLED_StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerMinute) {
+// The robot first stands 2 s, as at start-up, so the odometry fusion learns the gyro's bias.
+// With the fused odometry none is flagged; with the raw wheel odometry
+// (AMR_PERCEPTION_WHEEL_ODOM=1) 8 are (docs/perception.md, Moving obstacles).
+// AMR_PERCEPTION_TRACE=static lists them and the odometry's drift (along / across the heading).
+TEST(PerceptionSim, StaticObstaclesAndWallsGiveAtMostOneMovingTrackPerMinute) {
   constexpr double kStartStillS = 2.0;
   Harness h(
       config(std::filesystem::path(AMR_SOURCE_DIR) / "config/scenarios/corridor_static.yaml", 1));

@@ -405,7 +405,43 @@ ObstacleTrackerParams trackerParams() {
   p.tracks.confirm_hits = 3;
   p.tracks.max_misses = 4;
   p.blobs.max_depth_ratio = 0.0;  // filled discs, not lidar outlines
+  // The windows are drawn as seen from the robot's centre (no lidars off it).
+  p.tracks.viewpoint_offset_m = 0.0;
   return p;
+}
+
+TEST(ObstacleTracker, AJumpNearTheRobotGivesLessFalseVelocityWithTheViewpointOffset) {
+  // A static disc settled at range r; for three frames its centre is measured 0.1 m off (near
+  // the robot, the faces a lidar off its centre sees differ from the centre's view). With
+  // viewpoint_offset_m the filter weighs those frames less at 1 m (less false velocity), and
+  // the same at 3 m.
+  const auto falseSpeed = [](double range_m, double offset_m) {
+    ObstacleTrackerParams p = trackerParams();
+    p.tracks.viewpoint_offset_m = offset_m;
+    ObstacleTracker tr(p);
+    std::int64_t t = 0;
+    const Eigen::Vector2d at(range_m, 0.0);
+    std::vector<amr::perception::Track> out;
+    for (int k = 0; k < 23; ++k) {
+      const Eigen::Vector2d c = k < 20 ? at : at + Eigen::Vector2d(0.0, 0.1);
+      out = tr.update(
+          window(-4.0, -4.0, 160, 160, k == 0 ? std::vector<Disc>{} : std::vector<Disc>{{c, 0.25}}),
+          {0.0, 0.0, 0.0}, t += 100 * kMs);
+    }
+    EXPECT_EQ(out.size(), 1U);
+    return out.empty() ? 0.0 : out[0].velocity_mps.norm();
+  };
+  const double near_off = falseSpeed(1.0, 0.0);
+  const double near_on = falseSpeed(1.0, 0.41);
+  const double far_off = falseSpeed(3.0, 0.0);
+  const double far_on = falseSpeed(3.0, 0.41);
+  std::printf(
+      "false speed after 3 frames 0.1 m off: at 1 m %.3f m/s (offset 0: %.3f), at 3 m "
+      "%.3f (%.3f)\n",
+      near_on, near_off, far_on, far_off);
+  EXPECT_GT(near_off, 0.2);
+  EXPECT_LT(near_on, 0.9 * near_off);
+  EXPECT_GT(far_on, 0.98 * far_off);
 }
 
 TEST(ObstacleTracker, ConfirmsAfterNHitsKeepsTheIdAndDropsAfterMMisses) {

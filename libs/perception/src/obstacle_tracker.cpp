@@ -44,6 +44,8 @@ std::vector<std::string> TrackerParams::validate() const {
     e.emplace_back("moving_chi2 must be finite and >= 0");
   if (!(std::isfinite(min_moving_displacement_m) && min_moving_displacement_m >= 0.0))
     e.emplace_back("min_moving_displacement_m must be finite and >= 0");
+  if (!(std::isfinite(viewpoint_offset_m) && viewpoint_offset_m >= 0.0))
+    e.emplace_back("viewpoint_offset_m must be finite and >= 0");
   if (!(std::isfinite(radius_smoothing) && radius_smoothing > 0.0 && radius_smoothing <= 1.0))
     e.emplace_back("radius_smoothing must be in (0, 1]");
   return e;
@@ -113,6 +115,16 @@ Eigen::Vector2d ObstacleTracker::measurement(const Track& track, const Detection
   return d.position_m;
 }
 
+double ObstacleTracker::viewpointStd(const Track& track, const Detection& d,
+                                     const Eigen::Vector2d& z) const {
+  const double offset = params_.tracks.viewpoint_offset_m;
+  if (offset <= 0.0) return 0.0;
+  // Within the offset itself the ratio is capped at 1: the silhouette is then anywhere on the
+  // object.
+  const double q = std::min(1.0, offset / std::max((z - d.sensor_m).norm(), 1e-3));
+  return track.radius_m * q * q;
+}
+
 void ObstacleTracker::associate() {
   const TrackerParams& p = params_.tracks;
   pairs_.clear();
@@ -123,7 +135,7 @@ void ObstacleTracker::associate() {
       const Eigen::Vector2d z = measurement(track, det);
       const double dist = (z - filters_[t].position()).norm();
       if (dist > p.max_association_distance_m) continue;
-      const double d2 = filters_[t].mahalanobis2(z);
+      const double d2 = filters_[t].mahalanobis2(z, viewpointStd(track, det, z));
       // A partial silhouette's centre is uncertain by the width that is hidden (which side is
       // cut is unknown): a person re-emerging from behind another, seen as a sliver, lay just
       // outside the gate of its own coasting track and got a new identity.
@@ -189,7 +201,8 @@ std::vector<Track> ObstacleTracker::update(const costmap::Costmap& local_window,
     Track& track = tracks_[t];
     if (assigned_[t] >= 0) {
       const Detection& d = detections_[static_cast<std::size_t>(assigned_[t])];
-      filters_[t].correct(measurement(track, d));
+      const Eigen::Vector2d z = measurement(track, d);
+      filters_[t].correct(z, viewpointStd(track, d, z));
       ++track.hits;
       track.misses = 0;
       track.radius_m += p.radius_smoothing * (d.radius_m - track.radius_m) *

@@ -31,17 +31,19 @@ void TrackFilter::predict(double dt_s) {
   p_ = f * p_ * f.transpose() + qm;
 }
 
-double TrackFilter::mahalanobis2(const Eigen::Vector2d& z_m) const {
+double TrackFilter::mahalanobis2(const Eigen::Vector2d& z_m, double extra_std_m) const {
   const Eigen::Matrix2d s =
       positionCovariance() +
-      Eigen::Matrix2d::Identity() * (params_.measurement_std_m * params_.measurement_std_m);
+      Eigen::Matrix2d::Identity() *
+          (params_.measurement_std_m * params_.measurement_std_m + extra_std_m * extra_std_m);
   const Eigen::Vector2d y = z_m - position();
   return y.dot(s.ldlt().solve(y));
 }
 
-void TrackFilter::correct(const Eigen::Vector2d& z_m) {
+void TrackFilter::correct(const Eigen::Vector2d& z_m, double extra_std_m) {
   const Eigen::Matrix2d r =
-      Eigen::Matrix2d::Identity() * (params_.measurement_std_m * params_.measurement_std_m);
+      Eigen::Matrix2d::Identity() *
+      (params_.measurement_std_m * params_.measurement_std_m + extra_std_m * extra_std_m);
   const Eigen::Matrix2d s = positionCovariance() + r;
   // K = P H^T S^-1 with H = [I 0].
   const Eigen::Matrix<double, 4, 2> pht = p_.leftCols<2>();

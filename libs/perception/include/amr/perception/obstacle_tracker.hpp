@@ -48,6 +48,13 @@ struct TrackerParams {
   // A confirmed track's detection narrower than its radius is re-placed with the track's radius
   // (partly hidden), and shrinks the radius at a fifth of radius_smoothing.
   bool use_track_radius = true;
+  // Silhouettes are measured as seen from the robot's centre (odom_to_base), but the returns come
+  // from lidars this far from it (the Scout mini's diagonal pair: 0.41 m). Near the robot the
+  // faces a lidar sees and their extent differ from the centre's view, so the measured centre
+  // errs (0.1 m for a 0.5 m box passing 1 m beside): each measurement's noise gets
+  // radius * (viewpoint_offset_m / range)^2 more (in quadrature), in the gate and the correction;
+  // 0: off.
+  double viewpoint_offset_m = 0.41;
 
   std::vector<std::string> validate() const;
 };
@@ -108,6 +115,8 @@ class ObstacleTracker {
   void associate();
   /// The position `d` measures for `track` (re-placed with the track's radius, see params).
   Eigen::Vector2d measurement(const Track& track, const Detection& d) const;
+  /// The extra noise (m, std) of that measurement from the viewpoint (see viewpoint_offset_m).
+  double viewpointStd(const Track& track, const Detection& d, const Eigen::Vector2d& z) const;
   void refresh(Track& track, const TrackFilter& filter) const;
 
   ObstacleTrackerParams params_;

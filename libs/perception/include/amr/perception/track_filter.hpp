@@ -24,9 +24,10 @@ class TrackFilter {
 
   /// Moves the state dt_s (>= 0) ahead.
   void predict(double dt_s);
-  /// Squared Mahalanobis distance of a measurement to the predicted position.
-  double mahalanobis2(const Eigen::Vector2d& z_m) const;
-  void correct(const Eigen::Vector2d& z_m);
+  /// Squared Mahalanobis distance of a measurement to the predicted position. extra_std_m adds
+  /// to measurement_std_m (in quadrature) for this measurement.
+  double mahalanobis2(const Eigen::Vector2d& z_m, double extra_std_m = 0.0) const;
+  void correct(const Eigen::Vector2d& z_m, double extra_std_m = 0.0);
 
   Eigen::Vector2d position() const { return x_.head<2>(); }
   Eigen::Vector2d velocity() const { return x_.tail<2>(); }
