@@ -202,7 +202,7 @@ double Controller::headingRate(const ControlContext& context) const {
 }
 
 Twist2 Controller::forceToTwist(const Eigen::Vector2d& force_odom, const ControlContext& context,
-                                double min_clearance_m) const {
+                                double min_clearance_m, const Eigen::Vector2d& nearest_e_ir) const {
   Twist2 twist;
   twist.wz = headingRate(context);
   const double magnitude = force_odom.norm();
@@ -212,7 +212,8 @@ Twist2 Controller::forceToTwist(const Eigen::Vector2d& force_odom, const Control
   const double s = std::sin(context.pose.yaw);
   const Eigen::Vector2d body(c * force_odom.x() + s * force_odom.y(),
                              -s * force_odom.x() + c * force_odom.y());
-  const double speed = params_.max_speed_mps * clearanceFactor(min_clearance_m);
+  const bool leaving = force_odom.dot(nearest_e_ir) > 0.5 * magnitude;  // cos > 0.5
+  const double speed = params_.max_speed_mps * (leaving ? 1.0 : clearanceFactor(min_clearance_m));
   twist.vx = body.x() / magnitude * speed;
   twist.vy = body.y() / magnitude * speed;
   return twist;

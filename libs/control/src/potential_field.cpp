@@ -43,21 +43,28 @@ struct Pose2Frame {
 };
 
 /// The field distance of one obstacle point (a disc of radius inflate_m): footprint distance
-/// and e_iR, in odom; the clearance is kept for points within clearance_reach_m. Returns false
+/// and e_iR, in odom; the nearest point (distance, e_iR) is kept for points within
+/// clearance_reach_m. Returns false
 /// when the point is beyond reach_m (a quick circumscribed-radius reject first) or sits at the
 /// robot's centre (no direction).
+struct Nearest {
+  double distance_m = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d e_ir = Eigen::Vector2d::Zero();
+};
+
 bool fieldPoint(const FootprintDistance& footprint, const Pose2Frame& frame,
                 const Eigen::Vector2d& point_odom, double inflate_m, double reach_m,
                 double clearance_reach_m, double min_distance_m, FieldPoint& out,
-                double& clearance_m) {
+                Nearest& nearest) {
   const Eigen::Vector2d body = frame.toBody(point_odom);
   const double quick =
       footprint.circumscribedRadius() + inflate_m + std::max(reach_m, clearance_reach_m);
   if (body.squaredNorm() > quick * quick) return false;
   const FootprintHit hit = footprint.query(body);
   const double distance = std::max(0.0, hit.distance_m - inflate_m);
-  clearance_m = std::min(clearance_m, distance);
-  if (distance > reach_m) return false;
+  const bool closer = distance < nearest.distance_m;
+  if (closer) nearest.distance_m = distance;
+  if (distance > reach_m && !closer) return false;
   Eigen::Vector2d e_body;
   if (!hit.inside && hit.distance_m > 1e-9) {
     e_body = (hit.closest_m - body) / hit.distance_m;
@@ -69,7 +76,8 @@ bool fieldPoint(const FootprintDistance& footprint, const Pose2Frame& frame,
   }
   out.e_ir = frame.toOdom(e_body);
   out.rho_m = std::max(distance, min_distance_m);
-  return true;
+  if (closer) nearest.e_ir = out.e_ir;
+  return distance <= reach_m;
 }
 
 /// Trap points (4.7-shaped, from the robot's centre) and, while escaping, the tangential field.
@@ -175,6 +183,7 @@ std::vector<std::string> DapfParams::validate() const {
   nonNegative(errors, eta_x, "eta_x");
   positive(errors, rho0_m, "rho0_m");
   nonNegative(errors, eta_v, "eta_v");
+  positive(errors, rho0_dynamic_m, "rho0_dynamic_m");
   positive(errors, min_distance_m, "min_distance_m");
   if (min_distance_m >= rho0_m) errors.emplace_back("min_distance_m must be < rho0_m");
   nonNegative(errors, full_speed_force, "full_speed_force");
@@ -212,12 +221,12 @@ Proposal DapfController::propose(const ControlContext& context) {
   f.attraction_local = att.local;
   f.attraction_goal = att.goal;
 
-  double clearance = std::numeric_limits<double>::infinity();
+  Nearest nearest;
   FieldPoint point;
   // One pass over the points, no allocation: the footprint distance and (4.15) per point.
   for (const Eigen::Vector2d& p : obstacles()) {
     if (!fieldPoint(footprint(), frame, p, 0.0, dapf_.rho0_m, params().slow_distance_m,
-                    dapf_.min_distance_m, point, clearance)) {
+                    dapf_.min_distance_m, point, nearest)) {
       continue;
     }
     const field::Repulsion r = field::repulsion(point, robot, local_goal, goal, dapf_.p, dapf_.g,
@@ -227,14 +236,20 @@ Proposal DapfController::propose(const ControlContext& context) {
   }
   // The velocity term (4.16-4.17) from the tracks, each as a disc of its radius.
   if (dapf_.eta_v > 0.0) {
-    double unused = std::numeric_limits<double>::infinity();
+    Nearest unused;
     for (const Obstacle& track : tracks()) {
-      if (!fieldPoint(footprint(), frame, track.position_m, track.radius_m, dapf_.rho0_m, 0.0,
-                      dapf_.min_distance_m, point, unused)) {
+      if (!fieldPoint(footprint(), frame, track.position_m, track.radius_m, dapf_.rho0_dynamic_m,
+                      0.0, dapf_.min_distance_m, point, unused)) {
         continue;
       }
-      const field::Dynamic d = field::dynamic(point, context.velocity_mps, track.velocity_mps,
-                                              dapf_.eta_v, dapf_.rho0_m, dapf_.dynamic_form);
+      // rho from the footprint, but the line of V_Ri joins the centres (the thesis's X_R): a
+      // flat front edge would otherwise align e_Ri with a head-on V_R - V_i and remove the
+      // perpendicular term that steers around.
+      const Eigen::Vector2d centres = robot - track.position_m;
+      if (centres.norm() > 1e-9) point.e_ir = centres.normalized();
+      const field::Dynamic d =
+          field::dynamic(point, context.velocity_mps, track.velocity_mps, dapf_.eta_v,
+                         dapf_.rho0_dynamic_m, dapf_.dynamic_form);
       f.dynamic_perpendicular += d.perpendicular;
       f.dynamic_along += d.along;
     }
@@ -243,8 +258,8 @@ Proposal DapfController::propose(const ControlContext& context) {
                          f.attraction_local + f.attraction_goal);
   f.total = f.attraction_local + f.attraction_goal + f.repulsion + f.repulsion_goal +
             f.dynamic_perpendicular + f.dynamic_along + f.escape;
-  proposal.min_clearance_m = clearance;
-  proposal.twist = forceToTwist(f.total, context, clearance);
+  proposal.min_clearance_m = nearest.distance_m;
+  proposal.twist = forceToTwist(f.total, context, nearest.distance_m, nearest.e_ir);
   if (dapf_.full_speed_force > 0.0) {
     const double scale = std::min(1.0, f.total.norm() / dapf_.full_speed_force);
     proposal.twist.vx *= scale;
@@ -264,19 +279,19 @@ Proposal ApfController::propose(const ControlContext& context) {
   const Eigen::Vector2d target =
       apf_.attract_local_goal ? context.local_goal.position_m : context.goal_m;
   f.attraction_goal = field::classicAttraction(frame.robot, target, apf_.k);  // (4.5)
-  double clearance = std::numeric_limits<double>::infinity();
+  Nearest nearest;
   FieldPoint point;
   for (const Eigen::Vector2d& p : obstacles()) {
     if (!fieldPoint(footprint(), frame, p, 0.0, apf_.rho0_m, params().slow_distance_m,
-                    apf_.min_distance_m, point, clearance)) {
+                    apf_.min_distance_m, point, nearest)) {
       continue;
     }
     f.repulsion += field::classicRepulsion(point, apf_.eta, apf_.rho0_m);  // (4.7)
   }
   f.escape = escapeForce(apf_.escape, context, traps(), f.repulsion, f.attraction_goal);
   f.total = f.attraction_goal + f.repulsion + f.escape;  // (4.8)
-  proposal.min_clearance_m = clearance;
-  proposal.twist = forceToTwist(f.total, context, clearance);
+  proposal.min_clearance_m = nearest.distance_m;
+  proposal.twist = forceToTwist(f.total, context, nearest.distance_m, nearest.e_ir);
   if (apf_.full_speed_force > 0.0) {
     const double scale = std::min(1.0, f.total.norm() / apf_.full_speed_force);
     proposal.twist.vx *= scale;

@@ -185,9 +185,12 @@ class Controller {
   /// The algorithm's step: a body twist (pre-limits) for the context.
   virtual Proposal propose(const ControlContext& context) = 0;
   /// Turns a field force (odom) into a body twist: direction of the force, speed max_speed_mps
-  /// scaled by the clearance; wz towards context.target_yaw_rad.
+  /// scaled by the clearance unless the force leads away from the nearest point (within 60
+  /// degrees of nearest_e_ir, the unit vector from that point to the robot; zero: always
+  /// scaled), so backing off from an oncoming obstacle is not slowed; wz towards
+  /// context.target_yaw_rad.
   Twist2 forceToTwist(const Eigen::Vector2d& force_odom, const ControlContext& context,
-                      double min_clearance_m) const;
+                      double min_clearance_m, const Eigen::Vector2d& nearest_e_ir) const;
   double headingRate(const ControlContext& context) const;
   double clearanceFactor(double min_clearance_m) const;
 

@@ -88,7 +88,11 @@ struct DapfParams {
   double g = 0.05;       // final-goal attraction gain (4.11)
   double eta_x = 0.002;  // repulsion gain per obstacle point (4.13-4.15)
   double rho0_m = 0.6;   // influence distance from the footprint
-  double eta_v = 1.5;    // relative-velocity gain (4.16-4.17); 0: the static DAPF
+  double eta_v = 5.0;    // relative-velocity gain (4.16-4.17); 0: the static DAPF
+  // Influence distance of the velocity term (from the footprint to the track's disc). (4.16)
+  // uses rho0 for it too (set them equal for the printed field); closing at 1 m/s, rho0 = 0.6 m
+  // leaves 0.6 s to react, so it reaches farther by default.
+  double rho0_dynamic_m = 1.5;
   DynamicForm dynamic_form = DynamicForm::kDerived;
   double min_distance_m = 0.02;  // rho is clamped here (a point on or inside the footprint)
   // Speed = max speed * min(1, |F| / full_speed_force) (after the clearance and goal factors),
