@@ -163,6 +163,7 @@ void PlannerNode::onCostmap(const msg::OccupancyGrid& m) {
     if (u.stamp_ns >= full_stamp_ns_) applyUpdate(u);
   }
   early_.clear();
+  tick();  // a rebuilt planner replans its goal, a resync its changed cells
 }
 
 void PlannerNode::applyUpdate(const UpdateInput& u) {
