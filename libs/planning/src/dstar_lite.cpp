@@ -182,7 +182,97 @@ PlanResult DStarLite::plan(const grid::Cell& start, const grid::Cell& goal) {
   start_y_ = graph_.py(goal_);
   nodes_[goal_].rhs = 0.0F;
   open_.push(goal_, calculateKey(goal_, start_x_, start_y_));
+  fresh_ = true;
   return replan(start);
+}
+
+std::size_t DStarLite::initialSearch() {
+  std::size_t expansions = 0;
+  Node* nodes = nodes_.data();
+  const float* factors = graph_.factorData();
+  const std::int64_t stride = graph_.stride();
+  const auto keyOf = [&](float rhs, std::uint32_t x, std::uint32_t y) {
+    const float h = GridGraph::heuristic(start_x_, start_y_, x, y);
+    return Key{rhs + h + km_, h};
+  };
+  open_.clear();
+  open_.push(goal_, keyOf(0.0F, graph_.px(goal_), graph_.py(goal_)));
+  while (!open_.empty()) {
+    const CellIndex u = open_.top().cell;
+    // The stop test of computeShortestPath; the start is never underconsistent here.
+    const float k_start = std::min(nodes[start_].g, nodes[start_].rhs) + km_;
+    const float k_stop =
+        k_start == kInfinity ? kInfinity : k_start * (1.0F + kKeySlack) + kKeySlack;
+    if (!(open_.top().key.k1 <= k_stop)) break;
+    ++expansions;
+    Node& nu = nodes[u];
+    nu.g = nu.rhs;
+    const float factor_u = factors[u];
+    if (factor_u == kInfinity) {
+      open_.pop();
+      continue;
+    }
+    const auto ux = static_cast<std::int64_t>(graph_.px(u));
+    const auto uy = static_cast<std::int64_t>(graph_.py(u));
+    const float* f = factors + u;
+    const bool oe = f[1] != kInfinity;
+    const bool ow = f[-1] != kInfinity;
+    const bool on = f[stride] != kInfinity;
+    const bool os = f[-stride] != kInfinity;
+    std::array<IndexedHeap<Node>::Entry, 8> pushed;
+    int pushed_count = 0;
+    const auto relax = [&](int d, float candidate) {
+      const std::int64_t off = graph_.offset(d);
+      const CellIndex s = u + static_cast<CellIndex>(off);
+      if (s == goal_ || (f[off] == kInfinity && s != start_)) return;
+      Node& n = nodes[s];
+      if (!(candidate < n.rhs)) return;
+      const bool queued = open_.contains(s);
+      n.rhs = candidate;
+      const Key k = keyOf(candidate, static_cast<std::uint32_t>(ux + kDirX[d]),
+                          static_cast<std::uint32_t>(uy + kDirY[d]));
+      if (queued) {
+        open_.update(s, k);
+      } else {
+        pushed[pushed_count++] = {k, s};
+      }
+    };
+    const float straight = factor_u + nu.g;
+    const float diagonal = kSqrt2 * factor_u + nu.g;
+    relax(0, straight);
+    relax(1, straight);
+    relax(2, straight);
+    relax(3, straight);
+    if (oe && on) relax(4, diagonal);
+    if (ow && os) relax(5, diagonal);
+    if (oe && os) relax(6, diagonal);
+    if (ow && on) relax(7, diagonal);
+    const bool u_on_top = open_.top().cell == u;  // unless rounding put a predecessor above u
+    if (pushed_count == 0) {
+      if (u_on_top) {
+        open_.pop();
+      } else {
+        open_.remove(u);
+      }
+      continue;
+    }
+    int best = 0;
+    for (int i = 1; i < pushed_count; ++i) {
+      if (pushed[i].key < pushed[best].key) best = i;
+    }
+    if (u_on_top) {
+      open_.replaceTop(pushed[best].cell, pushed[best].key);
+    } else {
+      open_.remove(u);
+      open_.push(pushed[best].cell, pushed[best].key);
+    }
+    for (int i = 0; i < pushed_count; ++i) {
+      if (i != best) open_.push(pushed[i].cell, pushed[i].key);
+    }
+  }
+  // The vertices still queued (rhs < g = inf) get their D* Lite keys [rhs + h + k_m, rhs].
+  open_.rekey([&](CellIndex v) { return calculateKey(v, graph_.px(v), graph_.py(v)); });
+  return expansions;
 }
 
 void DStarLite::updateCells(std::span<const grid::Cell> changed) {
@@ -232,7 +322,9 @@ PlanResult DStarLite::replan(const grid::Cell& start) {
     if (old_start != kNoCell) updateVertex(old_start);
     updateVertex(new_start);
   }
-  return extractPath(computeShortestPath());
+  const std::size_t expansions = fresh_ ? initialSearch() : computeShortestPath();
+  fresh_ = false;
+  return extractPath(expansions);
 }
 
 PlanResult DStarLite::extractPath(std::size_t expansions) const {

@@ -38,6 +38,11 @@ class DStarLite final : public Planner {
     updateQueue(u, graph_.px(u), graph_.py(u));
   }
   std::size_t computeShortestPath();
+  // The first ComputeShortestPath after plan(): every vertex is overconsistent or untouched, so
+  // it is an A* backward from the goal (keys fixed, no vertex expanded twice) with keys
+  // [rhs + h + k_m, h], ties to the vertex nearer the start; it ends in the state the general
+  // loop leaves (the same g, rhs and stop test), the queued vertices rekeyed to D* Lite's keys.
+  std::size_t initialSearch();
   PlanResult extractPath(std::size_t expansions) const;
 
   struct Node {
@@ -49,6 +54,7 @@ class DStarLite final : public Planner {
   GridGraph graph_;
   std::vector<Node> nodes_;
   IndexedHeap<Node> open_;
+  bool fresh_ = false;               // plan() done, its first search not yet
   std::vector<grid::Cell> pending_;  // changed cells not yet applied
   CellIndex start_ = kNoCell;
   CellIndex goal_ = kNoCell;

@@ -85,6 +85,16 @@ class IndexedHeap {
     if (n > 0) sinkAndRise(0, n, last);
   }
   void remove(CellIndex cell) { removeAt(handle(cell)); }
+  /// A new key for every entry (key_of(cell)), then the heap order restored (Floyd's
+  /// heapify, O(n)).
+  template <typename KeyOf>
+  void rekey(KeyOf key_of) {
+    for (Entry& e : heap_)
+      e.key = key_of(e.cell);
+    const auto n = static_cast<std::uint32_t>(heap_.size());
+    for (std::uint32_t h = n / 2; h-- > 0;)
+      siftDown(h);
+  }
   /// pop() then push(cell, key) in one sift (cell not in the heap), which stops at once when
   /// the new key is below the root's children.
   void replaceTop(CellIndex cell, const Key& key) {
