@@ -116,11 +116,13 @@ TEST(PlannerSim, GoalPoseGivesAPlanAndAnObstacleAReplanWithinHalfASecond) {
   // 1. A goal: repeated each second until a /plan comes (goals are volatile, and tf may not
   // hold map -> base_footprint yet).
   auto last_send = Clock::now() - 10s;
+  std::size_t goals_sent = 0;
   ASSERT_TRUE(probe.spinUntil([&] { return !probe.plans.empty(); }, 20s,
                               [&] {
                                 if (Clock::now() - last_send < 1s) return;
                                 last_send = Clock::now();
                                 probe.sendGoalPose(kGoalX, kGoalY, 0.0);
+                                ++goals_sent;
                               }))
       << output();
   const Plan first = probe.plans.back();
@@ -155,6 +157,18 @@ TEST(PlannerSim, GoalPoseGivesAPlanAndAnObstacleAReplanWithinHalfASecond) {
       << output();
   ASSERT_NE(found(), nullptr) << probe.plans.size() << " plans\n" << output();
   const Plan around = *found();
+  // Hysteresis: the costmap's updates before the box (lidar noise at the walls) and the full
+  // replans every 5 s do not flip the path while the robot stands.
+  std::size_t before_box = 0;
+  for (const auto& p : probe.plans)
+    before_box += static_cast<double>(p.stamp_ns) * 1e-9 < kAppearS ? 1 : 0;
+  std::size_t updates_before_box = 0;
+  for (const auto& u : g.updates)
+    updates_before_box += static_cast<double>(u.stamp_ns) * 1e-9 < kAppearS ? 1 : 0;
+  std::printf("%zu /plan for %zu goal(s) before the box, through %zu costmap updates\n", before_box,
+              goals_sent, updates_before_box);
+  EXPECT_GT(updates_before_box, 10U);
+  EXPECT_LE(before_box, goals_sent) << "a path flipped without a reason";
   const double latency_s = static_cast<double>(around.stamp_ns) * 1e-9 - kAppearS;
   // The first costmap update that marked the box's face (lethal within 0.05 m of x = 2.8).
   double planner_wall_ms = NAN;
