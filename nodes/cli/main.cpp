@@ -1,5 +1,5 @@
 // amr: the command-line tool. Subcommands: launch, topic (list|echo|hz|pub), node list, types,
-// emulate (scout|rplidar), map save, plan.
+// emulate (scout|rplidar), map save, plan, goal, cancel.
 #include <signal.h>
 #include <unistd.h>
 
@@ -13,6 +13,7 @@
 #include "cli_commands.hpp"
 #include "cli_validate.hpp"
 #include "emulate.hpp"
+#include "goal.hpp"
 #include "map_save.hpp"
 #include "plan.hpp"
 
@@ -122,6 +123,11 @@ int main(int argc, char** argv) {
   amr::cli::PlanOptions plan_opts;
   CLI::App* plan = amr::cli::addPlan(app, plan_opts);
 
+  amr::cli::GoalOptions goal_opts;
+  CLI::App* goal = amr::cli::addGoal(app, goal_opts);
+  amr::cli::CancelOptions cancel_opts;
+  CLI::App* cancel = amr::cli::addCancel(app, cancel_opts);
+
   if (reportUnknownCommand(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
@@ -141,5 +147,7 @@ int main(int argc, char** argv) {
   if (emulate_rplidar.app->parsed()) return emulate_rplidar.run();
   if (map_save->parsed()) return amr::cli::runMapSave(map_save_opts);
   if (plan->parsed()) return amr::cli::runPlan(plan_opts);
+  if (goal->parsed()) return amr::cli::runGoal(goal_opts);
+  if (cancel->parsed()) return amr::cli::runCancel(cancel_opts);
   return 2;
 }
