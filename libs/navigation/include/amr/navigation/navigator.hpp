@@ -86,7 +86,7 @@ struct PlannerFeedback {
 struct ControllerProgress {
   double distance_remaining_m = -1.0;  // < 0: unknown
   bool stuck = false;                  // escapes did not help
-  bool escaping = false;
+  bool escaping = false;               // informational: the watchdog keeps running
   bool goal_reached = false;
 };
 
