@@ -191,7 +191,7 @@ TEST(BackgroundSubtractor, AStaticObjectHiddenLongerThanTheSlowTimeConstantStays
       // Without the hold the hidden cells would be learnt as free: mimic it with free frames.
       bs.update(hold ? hidden : window(0, 0, 40, 40, {}), t += 100 * kMs);
     }
-    bs.update(window(0, 0, 40, 40, box), t += 100 * kMs);
+    bs.update(window(0, 0, 40, 40, box), t + 100 * kMs);
     if (hold)
       EXPECT_EQ(count(bs.foreground()), 0);
     else
@@ -561,10 +561,45 @@ TEST(ObstacleTracker, AConfirmedTrackTakesItsDetectionBeforeANearerTentativeOne)
   pos.x() += 0.05;
   const Eigen::Vector2d seen = pos + Eigen::Vector2d(0.2, 0.0);
   const auto out =
-      tr.update(window(-3.0, -3.0, 120, 120, {{seen, 0.2}}), {0.0, 0.0, 0.0}, t += 100 * kMs);
+      tr.update(window(-3.0, -3.0, 120, 120, {{seen, 0.2}}), {0.0, 0.0, 0.0}, t + 100 * kMs);
   ASSERT_EQ(out.size(), 1U);
   EXPECT_EQ(out[0].id, id);
   EXPECT_EQ(tr.tracks().size(), 1U);  // the clutter's tentative track missed: dropped
+}
+
+TEST(ObstacleTracker, ANarrowSilhouetteOfAHiddenTrackIsGatedWithItsHiddenWidth) {
+  // A disc (r 0.25) tracked at 0.5 m/s is hidden for two frames, then seen again 0.3 m beside
+  // its prediction: as a sliver (r 0.1, the rest still hidden: which side is cut is unknown) it
+  // keeps its track; a whole disc that far off is something else (a new tentative track).
+  for (const bool narrow : {true, false}) {
+    ObstacleTracker tr(trackerParams());
+    std::int64_t t = 0;
+    Eigen::Vector2d pos(-1.0, 1.5);
+    std::uint64_t id = 0;
+    for (int k = 0; k < 15; ++k) {
+      pos.x() += 0.05;
+      const auto out =
+          tr.update(window(-3.0, -3.0, 120, 120,
+                           k == 0 ? std::vector<Disc>{} : std::vector<Disc>{{pos, 0.25}}),
+                    {0.0, 0.0, 0.0}, t += 100 * kMs);
+      if (!out.empty()) id = out.front().id;
+    }
+    ASSERT_NE(id, 0U);
+    for (int k = 0; k < 2; ++k)
+      tr.update(window(-3.0, -3.0, 120, 120, {}), {0.0, 0.0, 0.0}, t += 100 * kMs);
+    ASSERT_EQ(tr.tracks().size(), 1U);
+    const Eigen::Vector2d predicted = tr.tracks()[0].position_m + 0.1 * tr.tracks()[0].velocity_mps;
+    // The sliver's centre lies 0.15 m nearer the robot than the centre it measures (re-placed
+    // with the track's radius behind its front).
+    const Disc seen = narrow ? Disc{predicted + Eigen::Vector2d(0.3, -0.15), 0.1}
+                             : Disc{predicted + Eigen::Vector2d(0.3, 0.0), 0.25};
+    const auto out =
+        tr.update(window(-3.0, -3.0, 120, 120, {seen}), {0.0, 0.0, 0.0}, t + 100 * kMs);
+    ASSERT_EQ(out.size(), 1U) << narrow;
+    EXPECT_EQ(out[0].id, id) << narrow;
+    EXPECT_EQ(out[0].misses, narrow ? 0 : 3) << narrow;
+    EXPECT_EQ(tr.tracks().size(), narrow ? 1U : 2U) << narrow;
+  }
 }
 
 TEST(ObstacleTracker, AStaticBlobIsNotMovingAndInvalidFramesChangeNothing) {

@@ -33,9 +33,10 @@ void OdomFusionStage::onStep(const StepOutput& out, Harness& harness) {
     }
     const auto& o = out.odometry[k++];
     Eigen::Matrix3d cov;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c)
-        cov(r, c) = o.twist_covariance[static_cast<std::size_t>(3 * r + c)];
+    for (std::size_t r = 0; r < 3; ++r)
+      for (std::size_t c = 0; c < 3; ++c)
+        cov(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+            o.twist_covariance[3 * r + c];
     const fusion::MeasurementResult result = fusion_.addWheelOdometry(o.stamp_ns, o.twist, &cov);
     wheel_pose_ = o.pose;
     if (result == fusion::MeasurementResult::kDroppedOld ||
