@@ -1,12 +1,13 @@
 // amr_planner alone, fed over DDS by the test (own domain): the costmap and its updates, the
-// robot fixed by /tf_static (map -> base_footprint at (1, 1)). Every goal-validation status on
+// robot fixed by /tf_static (map -> base_footprint at (1, 1), map -> odom). Every goal status on
 // planner/status with its reason and no /plan for rejected or unreachable goals; a moved goal;
 // updates before the first costmap kept for it (applied when stamped after it), one outside it
-// refused and counted; an update that blocks the path gives a new /plan around it; a cancel
-// clears the goal.
+// refused and counted; an update that blocks the path gives a new /plan around it; a goal in
+// odom is transformed by tf; a cancel clears the goal.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -48,16 +49,23 @@ class Feeder {
         if (room && (i == 70 || i == 89 || j == 50 || j == 69)) set(i, j);
       }
   }
+  // map -> base_footprint (the robot) and map -> odom (0.5 m along x, turned 90 degrees).
   void sendTf() {
-    amr::msg::TransformStamped t{};
-    t.header.stamp = amr::toTimeMsg(1);
-    amr::dds::borrow(t.header.frame_id, map_);
-    amr::dds::borrow(t.child_frame_id, base_);
-    t.transform.translation.x = kRobotX;
-    t.transform.translation.y = kRobotY;
-    t.transform.rotation.w = 1.0;
+    amr::msg::TransformStamped t[2]{};
+    t[0].header.stamp = amr::toTimeMsg(1);
+    amr::dds::borrow(t[0].header.frame_id, map_);
+    amr::dds::borrow(t[0].child_frame_id, base_);
+    t[0].transform.translation.x = kRobotX;
+    t[0].transform.translation.y = kRobotY;
+    t[0].transform.rotation.w = 1.0;
+    t[1].header.stamp = amr::toTimeMsg(1);
+    amr::dds::borrow(t[1].header.frame_id, map_);
+    amr::dds::borrow(t[1].child_frame_id, odom_);
+    t[1].transform.translation.x = 0.5;
+    t[1].transform.rotation.z = std::sqrt(0.5);
+    t[1].transform.rotation.w = std::sqrt(0.5);
     amr::msg::TFMessage m{};
-    amr::dds::borrow(m.transforms, &t, 1);
+    amr::dds::borrow(m.transforms, t, 2);
     tf_pub_->publish(m);
   }
   void sendCostmap(std::int64_t stamp_ns) {
@@ -86,7 +94,7 @@ class Feeder {
   }
 
  private:
-  std::string map_ = "map", base_ = "base_footprint";
+  std::string map_ = "map", base_ = "base_footprint", odom_ = "odom";
   std::vector<std::int8_t> data_, update_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::TFMessage>> tf_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::OccupancyGrid>> costmap_pub_;
@@ -227,9 +235,19 @@ TEST(PlannerNode, GoalStatusesUpdatesAndReplanOverDds) {
   EXPECT_GT(length, 2.2) << "around the wall";
   EXPECT_LT(std::hypot(around.poses.back().x - 3.01, around.poses.back().y - 1.01), kRes);
 
+  // A goal in odom: transformed into map by tf ((1, -2) in odom is (2.5, 1) in map).
+  probe.sendPlannerGoal("odom", 1.01, -2.01, "odom");
+  ASSERT_TRUE(probe.spinUntil([&] { return probe.lastState("odom", C::OK) != nullptr; }, 5s))
+      << out();
+  const PlannerState in_odom = *probe.lastState("odom", C::OK);
+  EXPECT_NEAR(in_odom.goal.x, 2.51, 1e-6);
+  EXPECT_NEAR(in_odom.goal.y, 1.01, 1e-6);
+  EXPECT_NEAR(in_odom.goal.yaw, std::numbers::pi / 2.0, 1e-6);
+  EXPECT_FALSE(in_odom.goal_moved);
+
   // Cancel: idle, with the goal's id.
-  probe.sendPlannerGoal("g1", 0.0, 0.0, "map", 0.0, true);
-  ASSERT_TRUE(probe.spinUntil([&] { return probe.lastState("g1", C::IDLE) != nullptr; }, 5s));
+  probe.sendPlannerGoal("odom", 0.0, 0.0, "map", 0.0, true);
+  ASSERT_TRUE(probe.spinUntil([&] { return probe.lastState("odom", C::IDLE) != nullptr; }, 5s));
   planner.signal(SIGTERM);
   EXPECT_EQ(planner.wait(5s), 0) << out();
 }
