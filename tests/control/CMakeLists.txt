@@ -2,5 +2,5 @@
 # collision monitor, and one suite that runs every controller on small closed loops.
 amr_add_test(test_control
   SOURCES test_fields.cpp test_local_goal.cpp test_controller.cpp test_collision_monitor.cpp
-          test_closed_loop.cpp test_moving_obstacle.cpp
+          test_closed_loop.cpp test_moving_obstacle.cpp test_allocations.cpp
   DEPS amr::amr_control)

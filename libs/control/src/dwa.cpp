@@ -97,6 +97,8 @@ Proposal DwaController::propose(const ControlContext& context) {
     clearance_now = std::min(clearance_now, footprint().query(body).distance_m);
   }
 
+  const double query_reach = footprint().circumscribedRadius() + dwa_.clearance_cap_m;
+  const double query_reach2 = query_reach * query_reach;
   const int steps = std::max(1, static_cast<int>(std::ceil(dwa_.sim_time_s / dwa_.sim_step_s)));
   double best_cost = std::numeric_limits<double>::infinity();
   Twist2 best;
@@ -115,8 +117,10 @@ Proposal DwaController::propose(const ControlContext& context) {
           const Pose2 relative = geometry::expSE2(sample, t);  // in the body frame now
           const Pose2 relative_inverse = relative.inverse();
           for (const Eigen::Vector2d& body : nearby_) {
-            clearance = std::min(
-                clearance, footprint().query(relative_inverse.transformPoint(body)).distance_m);
+            const Eigen::Vector2d then = relative_inverse.transformPoint(body);
+            // Beyond this a point cannot lower min(clearance, cap): skip the polygon query.
+            if (then.squaredNorm() > query_reach2) continue;
+            clearance = std::min(clearance, footprint().query(then).distance_m);
           }
           const Pose2 world = context.pose * relative;
           for (const Obstacle& track : tracks()) {

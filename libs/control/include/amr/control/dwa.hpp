@@ -14,8 +14,8 @@
 namespace amr::control {
 
 struct DwaParams {
-  int vx_samples = 7;
-  int vy_samples = 7;
+  int vx_samples = 5;
+  int vy_samples = 5;
   int wz_samples = 5;
   double sim_time_s = 1.5;
   double sim_step_s = 0.15;
