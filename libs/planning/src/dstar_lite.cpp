@@ -16,7 +16,7 @@ constexpr std::array<unsigned, 8> kDiagonalSides = {0, 0, 0, 0, 1U | 4U, 2U | 8U
 }  // namespace
 
 DStarLite::DStarLite(const costmap::Costmap& costmap, const PlannerParams& params)
-    : graph_(costmap, params), nodes_(graph_.vertexCount()), open_(nodes_) {}
+    : graph_(costmap, params), nodes_(graph_.vertexCount()), open_(graph_.vertexCount()) {}
 
 std::size_t DStarLite::memoryBytes() const {
   return nodes_.capacity() * sizeof(Node) + graph_.memoryBytes() + open_.memoryBytes() +
@@ -63,7 +63,7 @@ std::size_t DStarLite::computeShortestPath() {
   const float* factors = graph_.factorData();
   const std::int64_t stride = graph_.stride();
   while (!open_.empty()) {
-    const IndexedHeap<Node>::Entry top = open_.top();
+    const IndexedHeap::Entry top = open_.top();
     // Line 10' with the slack (see kKeySlack): expanding a thin band more is always allowed.
     // The start's key is [min(g, rhs) + k_m, ...] (h(start, start) = 0), infinite while no path
     // is known.
@@ -93,7 +93,7 @@ std::size_t DStarLite::computeShortestPath() {
       }
       // u stays on top while its predecessors are updated; the smallest new entry replaces it
       // (mostly without a sift), the other new ones are pushed.
-      std::array<IndexedHeap<Node>::Entry, 8> pushed;
+      std::array<IndexedHeap::Entry, 8> pushed;
       int pushed_count = 0;
       const float g_u = nu.g;
       const float* f = factors + u;
@@ -219,7 +219,7 @@ std::size_t DStarLite::initialSearch() {
     const bool ow = f[-1] != kInfinity;
     const bool on = f[stride] != kInfinity;
     const bool os = f[-stride] != kInfinity;
-    std::array<IndexedHeap<Node>::Entry, 8> pushed;
+    std::array<IndexedHeap::Entry, 8> pushed;
     int pushed_count = 0;
     const auto relax = [&](int d, float candidate) {
       const std::int64_t off = graph_.offset(d);

@@ -2,10 +2,10 @@
 
 // A* on the shared graph and cost model: the baseline and the cross-check of D* Lite. One flat
 // array of nodes (g and a tag: search number, closed bit, parent direction; the search number
-// replaces clearing the array) and a heap without handles (LazyHeap) with keys [g + h, h]
-// (ties go to the vertex nearer the goal): a better g pushes a second entry, and a vertex is
-// expanded at its first pop. Every plan() re-reads the costmap (a search from scratch), so
-// updateCells has nothing to do; replan() is a new search to the last goal.
+// replaces clearing the array) and the indexed heap with keys [g + h, h] (ties go to the vertex
+// nearer the goal, whose new entry then mostly replaces the expanded top without a sift). Every
+// plan() re-reads the costmap (a search from scratch), so updateCells has nothing to do;
+// replan() is a new search to the last goal.
 
 #include "amr/planning/indexed_heap.hpp"
 #include "amr/planning/planner.hpp"
@@ -31,7 +31,7 @@ class AStar final : public Planner {
 
   GridGraph graph_;
   std::vector<Node> nodes_;
-  LazyHeap open_;
+  IndexedHeap open_;
   std::uint32_t search_ = 0;
   bool has_goal_ = false;
   grid::Cell goal_;

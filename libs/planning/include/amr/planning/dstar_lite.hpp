@@ -3,9 +3,10 @@
 // D* Lite, the optimized version (Koenig and Likhachev 2002, figure 4; thesis figure 4.1):
 // a backward search from the goal whose g and rhs values survive between calls, so after
 // costmap changes only the affected part is repaired. k_m keeps the queue's keys lower bounds
-// while the start moves. State in flat arrays: one node per vertex (g and rhs as float, the
-// indexed heap's handle: 12 bytes), the graph's factors (4 bytes), the heap's entries; no
-// hashing. plan() re-reads the whole costmap; replan() applies the cells given to updateCells.
+// while the start moves. State in flat arrays: one node per vertex (g and rhs as float: 8
+// bytes), the indexed heap's handle (4 bytes), the graph's factors (4 bytes), the heap's
+// entries; no hashing. plan() re-reads the whole costmap; replan() applies the cells given to
+// updateCells.
 //
 // Edges leave a cell only if it can be entered, except the start (the robot may stand in an
 // inscribed or unknown cell): cells that cannot be entered never join the search.
@@ -38,22 +39,22 @@ class DStarLite final : public Planner {
     updateQueue(u, graph_.px(u), graph_.py(u));
   }
   std::size_t computeShortestPath();
-  // The first ComputeShortestPath after plan(): every vertex is overconsistent or untouched, so
-  // it is an A* backward from the goal (keys fixed, no vertex expanded twice) with keys
-  // [rhs + h + k_m, h], ties to the vertex nearer the start; it ends in the state the general
-  // loop leaves (the same g, rhs and stop test), the queued vertices rekeyed to D* Lite's keys.
+  // The first ComputeShortestPath after plan(): no vertex is underconsistent, so it is an A*
+  // backward from the goal (keys never stale) with keys [rhs + h + k_m, h]: ties go to the
+  // vertex nearer the start, whose new entry then mostly replaces the top without a sift. It
+  // leaves the state the general loop leaves (the same stop test; g, rhs and queue members),
+  // the queued vertices rekeyed to D* Lite's [min(g, rhs) + h + k_m, min(g, rhs)] at the end.
   std::size_t initialSearch();
   PlanResult extractPath(std::size_t expansions) const;
 
   struct Node {
     float g = kInfinity;
     float rhs = kInfinity;
-    std::uint32_t handle = 0;
   };
 
   GridGraph graph_;
   std::vector<Node> nodes_;
-  IndexedHeap<Node> open_;
+  IndexedHeap open_;
   bool fresh_ = false;               // plan() done, its first search not yet
   std::vector<grid::Cell> pending_;  // changed cells not yet applied
   CellIndex start_ = kNoCell;

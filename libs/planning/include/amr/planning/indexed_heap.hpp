@@ -1,11 +1,11 @@
 #pragma once
 
 // Indexed binary min-heap over vertices: insert, update (either way), remove, pop, in
-// O(log n); pop is bottom-up (Floyd: the hole sinks to a leaf along the smaller children, a
-// branch-free choice, and the last entry rises from there), half the comparisons. The handles (each
-// vertex's place in the heap) live in the planner's flat array of per-vertex nodes (member
-// `handle`, next to g and rhs: one cache line per vertex). Membership is checked against the heap
-// itself (handle < size and the entry names the vertex), so a new search is clear() alone: handles
+// O(log n). Pop is bottom-up (Floyd: the hole sinks to a leaf along the smaller children, a
+// branch-free choice, and the last entry rises from there: half the comparisons), and
+// replaceTop() pops and pushes in one step. The heap keeps each vertex's place (its handle) in
+// its own flat array, 4 bytes per vertex; membership is checked against the heap itself
+// (handle < size and the entry names the vertex), so a new search is clear() alone: handles
 // are never reset.
 
 #include <bit>
@@ -31,10 +31,9 @@ struct Key {
   bool operator<(const Key& o) const { return packed() < o.packed(); }
 };
 
-template <typename Node>
 class IndexedHeap {
  public:
-  explicit IndexedHeap(std::vector<Node>& nodes) : nodes_(&nodes) {}
+  explicit IndexedHeap(std::size_t vertices) : handles_(vertices, kNoCell) {}
 
   struct Entry {
     Key key;
@@ -45,8 +44,10 @@ class IndexedHeap {
   void clear() { heap_.clear(); }
   bool empty() const { return heap_.empty(); }
   std::size_t size() const { return heap_.size(); }
-  /// Bytes held by the entries (the handles are counted with the nodes).
-  std::size_t memoryBytes() const { return heap_.capacity() * sizeof(Entry); }
+  /// Bytes held by the entries and the handles.
+  std::size_t memoryBytes() const {
+    return heap_.capacity() * sizeof(Entry) + handles_.capacity() * sizeof(std::uint32_t);
+  }
 
   bool contains(CellIndex cell) const {
     const std::uint32_t h = handle(cell);
@@ -183,87 +184,11 @@ class IndexedHeap {
     handle(e.cell) = h;
   }
 
-  std::uint32_t& handle(CellIndex cell) { return (*nodes_)[cell].handle; }
-  std::uint32_t handle(CellIndex cell) const { return (*nodes_)[cell].handle; }
+  std::uint32_t& handle(CellIndex cell) { return handles_[cell]; }
+  std::uint32_t handle(CellIndex cell) const { return handles_[cell]; }
 
   std::vector<Entry> heap_;
-  std::vector<Node>* nodes_;
-};
-
-/// Min-heap of (key, vertex) without handles, for a search that leaves stale entries behind
-/// instead of updating them (A*: a vertex is expanded at its first pop, later pops of it are
-/// skipped), so moving an entry touches the heap alone, never the node array. Binary with the
-/// bottom-up pop (a 4-ary heap measured slower).
-class LazyHeap {
- public:
-  struct Entry {
-    std::uint64_t key = 0;  // Key::packed()
-    CellIndex cell = kNoCell;
-  };
-
-  void reserve(std::size_t entries) { heap_.reserve(entries); }
-  void clear() { heap_.clear(); }
-  bool empty() const { return heap_.empty(); }
-  std::size_t size() const { return heap_.size(); }
-  std::size_t memoryBytes() const { return heap_.capacity() * sizeof(Entry); }
-  const Entry& top() const { return heap_.front(); }
-
-  void push(std::uint64_t key, CellIndex cell) {
-    auto h = static_cast<std::uint32_t>(heap_.size());
-    heap_.emplace_back();
-    Entry* e = heap_.data();
-    while (h > 0) {
-      const std::uint32_t parent = (h - 1) / 2;
-      if (!(key < e[parent].key)) break;
-      e[h] = e[parent];
-      h = parent;
-    }
-    e[h] = {key, cell};
-  }
-  /// pop() then push(key, cell) in one sift from the root, which stops early when the new key
-  /// is small (A*'s best successor often becomes the new top).
-  void replaceTop(std::uint64_t key, CellIndex cell) {
-    const auto n = static_cast<std::uint32_t>(heap_.size());
-    Entry* e = heap_.data();
-    if ((n < 2 || key <= e[1].key) && (n < 3 || key <= e[2].key)) {
-      e[0] = {key, cell};
-      return;
-    }
-    sinkAndRise(0, n, {key, cell});
-  }
-  void pop() {
-    const Entry last = heap_.back();
-    heap_.pop_back();
-    const auto n = static_cast<std::uint32_t>(heap_.size());
-    if (n == 0) return;
-    sinkAndRise(0, n, last);
-  }
-
- private:
-  // The hole at h sinks to a leaf along the smaller children, then x rises from there.
-  void sinkAndRise(std::uint32_t h, std::uint32_t n, const Entry& x) {
-    Entry* e = heap_.data();
-    std::uint32_t c = 2 * h + 1;
-    while (c + 1 < n) {
-      c += static_cast<std::uint32_t>(e[c + 1].key < e[c].key);
-      e[h] = e[c];
-      h = c;
-      c = 2 * h + 1;
-    }
-    if (c < n) {
-      e[h] = e[c];
-      h = c;
-    }
-    while (h > 0) {
-      const std::uint32_t parent = (h - 1) / 2;
-      if (!(x.key < e[parent].key)) break;
-      e[h] = e[parent];
-      h = parent;
-    }
-    e[h] = x;
-  }
-
-  std::vector<Entry> heap_;
+  std::vector<std::uint32_t> handles_;
 };
 
 }  // namespace amr::planning
