@@ -1,6 +1,7 @@
 #include "costmap_node.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -68,6 +69,7 @@ std::vector<std::string> CostmapNode::Params::validate() const {
   if (robot_base_frame.empty()) errors.emplace_back("robot_base_frame must not be empty");
   if (!global_frame.empty() && global_frame == robot_base_frame)
     errors.emplace_back("global_frame and robot_base_frame must differ");
+  if (!(full_costmap_period_s >= 0.0)) errors.emplace_back("full_costmap_period_s must be >= 0");
   addPrefixed(errors, costmap.validate(), "");
   // A map's own size is bounded by its message; the configured one must be too.
   constexpr double kMaxCells = 25e6;
@@ -233,6 +235,13 @@ void CostmapNode::declareParams(params::Registry& r, Params& p) {
              .max = 50.0});
   r.declare("always_send_full_costmap", p.always_send_full_costmap,
             {.description = "publish the whole costmap at every change instead of updates"});
+  r.declare("full_costmap_period_s", p.full_costmap_period_s,
+            {.description = "after updates, the whole (latched) costmap again this often, so a "
+                            "late subscriber starts from a recent one; 0: only when the geometry "
+                            "changes",
+             .unit = "s",
+             .min = 0.0,
+             .max = 3600.0});
   r.declare("filter_queue_size", p.filter_queue_size,
             {.description = "clouds held until their transforms arrive; when full the oldest is "
                             "dropped",
@@ -278,6 +287,11 @@ CostmapNode::CostmapNode(Node& node, const Params& p)
   }
   costmap_pub_ = node.createPublisher(costmapTopic(p.instance));
   updates_pub_ = node.createPublisher(updatesTopic(p.instance));
+  if (p.full_costmap_period_s > 0.0 && !p.always_send_full_costmap) {
+    node.createTimer(std::chrono::duration_cast<Duration>(
+                         std::chrono::duration<double>(p.full_costmap_period_s)),
+                     [this] { republishFull(); });
+  }
 
   if (static_layer_) {
     map_sub_ = node.createSubscription<msg::OccupancyGrid>(
@@ -383,6 +397,7 @@ void CostmapNode::onMap(const msg::OccupancyGrid& m) {
 }
 
 void CostmapNode::runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m) {
+  last_stamp_ns_ = stamp_ns;
   const costmap::UpdateResult r = costmap_.update(robot_x_m, robot_y_m);
   if (r.geometry_changed || (p_.always_send_full_costmap && !r.changed.empty())) {
     publishFull(stamp_ns);
@@ -398,6 +413,7 @@ void CostmapNode::publishFull(std::int64_t stamp_ns) {
   toMsg(grid_, stamp_ns, p_.global_frame, grid_msg_);
   costmap_pub_->publish(grid_msg_);
   ++full_published_;
+  updates_since_full_ = false;
   last_box_ = costmap_.costmap().fullBox();
 }
 
@@ -406,7 +422,14 @@ void CostmapNode::publishUpdate(std::int64_t stamp_ns, const costmap::CellBox& b
   toMsg(update_, stamp_ns, p_.global_frame, update_msg_);
   updates_pub_->publish(update_msg_);
   ++updates_published_;
+  updates_since_full_ = true;
   last_box_ = box;
+}
+
+void CostmapNode::republishFull() {
+  if (!updates_since_full_) return;
+  ++full_republished_;
+  publishFull(last_stamp_ns_);  // the costmap as of the last cycle
 }
 
 bool CostmapNode::recent(const Problem& p) const {
@@ -461,6 +484,7 @@ void CostmapNode::reportCostmap(DiagnosticStatusBuilder& s) {
   s.add("cycles", costmap_.cycles());
   s.add("full_published", full_published_);
   s.add("updates_published", updates_published_);
+  s.add("full_republished", full_republished_);
   s.add("unchanged_cycles", unchanged_cycles_);
   s.add("last_box", describe(last_box_));
   s.add("size", std::to_string(g.width) + "x" + std::to_string(g.height));

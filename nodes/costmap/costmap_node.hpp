@@ -57,6 +57,11 @@ class CostmapNode {
     std::vector<std::string> footprint_links;  // empty: every link's collision shapes
     std::vector<double> footprint;             // [x0, y0, x1, y1, ...] m; empty: from the URDF
     bool always_send_full_costmap = false;
+    // With updates published since the last whole costmap, the whole costmap again this often:
+    // the latched costmap is then at most this old for a subscriber that joins late (the
+    // planner after a restart), which the last updates alone cannot bring up to date. 0: only
+    // when the geometry changes (Nav2's behaviour).
+    double full_costmap_period_s = 5.0;
     std::int32_t filter_queue_size = 10;
     double filter_timeout_s = 0.3;
     double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
@@ -77,6 +82,7 @@ class CostmapNode {
   void runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m);
   void publishFull(std::int64_t stamp_ns);
   void publishUpdate(std::int64_t stamp_ns, const costmap::CellBox& box);
+  void republishFull();
   bool recent(const Problem& p) const;
   void reportMap(DiagnosticStatusBuilder& s);
   void reportObservations(DiagnosticStatusBuilder& s);
@@ -117,7 +123,10 @@ class CostmapNode {
   std::uint64_t full_published_ = 0;
   std::uint64_t updates_published_ = 0;
   std::uint64_t unchanged_cycles_ = 0;
+  std::uint64_t full_republished_ = 0;  // by full_costmap_period_s
+  bool updates_since_full_ = false;
   costmap::CellBox last_box_;
+  std::int64_t last_stamp_ns_ = 0;  // of the last cycle
 
   std::unique_ptr<tf_ros::CloudIntake> clouds_;  // when the obstacle layer is on
   std::shared_ptr<dds::Subscription<msg::LaserScan>> scan_sub_;

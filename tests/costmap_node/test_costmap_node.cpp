@@ -233,6 +233,62 @@ TEST(CostmapNode, GlobalUpdateBoxCoversTheNewObstacleOnly) {
   EXPECT_EQ(node.wait(10s), 0) << node.output();
 }
 
+// The latched costmap alone must bring a late subscriber (a planner after a restart) up to date:
+// after updates, the whole costmap goes out again every full_costmap_period_s, and only then.
+TEST(CostmapNode, UpdatedCostmapRepublishedWholeForLateSubscribers) {
+  Probe probe("global_costmap");
+  Feeder feed(*probe.node);
+  ChildProcess node(bin("amr_costmap"), {"--name", "global_costmap", "--params-file",
+                                         source("config/params/global_costmap.yaml"), "--param",
+                                         "full_costmap_period_s:=0.5"});
+  feed.sendTf();
+  feed.sendMap("map");
+  const Grid& g = probe.global;
+  ASSERT_TRUE(probe.spinUntil([&] { return g.fulls > 0; }, 20s)) << node.output();
+  // Nothing changed since the map: no second whole costmap.
+  amr::test::spinFor(*probe.node, 1200ms);
+  EXPECT_EQ(g.fulls, 1U);
+  ASSERT_EQ(g.at(50, 40), 0);
+  ASSERT_TRUE(probe.spinUntil([&] { return !g.updates.empty(); }, 20s,
+                              [&, last = Clock::now() - 1s]() mutable {
+                                if (Clock::now() - last < 200ms) return;
+                                last = Clock::now();
+                                feed.sendCloud({{1.025F, 0.025F, 0.2F}}, "base_footprint");
+                              }))
+      << node.output();
+  // A late subscriber of the whole costmap alone sees the obstacle.
+  struct Late {
+    std::size_t fulls = 0;
+    std::int8_t obstacle_cell = -2;
+  } late;
+  const auto late_node = [] {
+    amr::NodeOptions o;
+    o.name = amr::test::unique("late_planner");
+    o.domain_id = amr::test::useOwnDomain();
+    o.log_level = "warn";
+    return std::make_unique<amr::Node>(o);
+  }();
+  const auto late_sub = late_node->createSubscription(
+      amr::topics::kGlobalCostmap, [&late](const amr::msg::OccupancyGrid& m, const auto&) {
+        ++late.fulls;
+        late.obstacle_cell = amr::dds::view(m.data)[40 * kW + 50];
+      });
+  ASSERT_TRUE(amr::test::spinUntil(
+      {probe.node.get(), late_node.get()}, [&] { return late.obstacle_cell == 100; }, 5s))
+      << "late subscriber: " << late.fulls << " costmaps, cell " << int{late.obstacle_cell};
+  EXPECT_TRUE(probe.spinUntil([&] { return g.fulls >= 2; }, 2s)) << "the republished costmap";
+  // Quiet again: no more whole costmaps.
+  amr::test::spinFor(*probe.node, 600ms);
+  const std::size_t fulls = g.fulls;
+  amr::test::spinFor(*probe.node, 1200ms);
+  EXPECT_EQ(g.fulls, fulls) << "a whole costmap without updates since the last";
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return probe.counter("output /global_costmap/costmap", "full_republished") >= 1; }, 5s))
+      << node.output();
+  node.signal(SIGINT);
+  EXPECT_EQ(node.wait(10s), 0) << node.output();
+}
+
 TEST(CostmapNode, LocalWindowCentredOnTheRobotInOdom) {
   Probe probe("local_costmap");
   Feeder feed(*probe.node);
