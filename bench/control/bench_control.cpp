@@ -42,17 +42,20 @@ int main() {
   std::uniform_real_distribution<double> angle(-M_PI, M_PI);
   std::uniform_real_distribution<double> range(0.3, 3.0);
   std::vector<Eigen::Vector2d> points_body;
+  points_body.reserve(1500);
   for (int i = 0; i < 1500; ++i) {
     const double a = angle(rng);
     const double r = 0.35 + range(rng);  // beyond the footprint's half-width
     points_body.emplace_back(r * std::cos(a), r * std::sin(a));
   }
   std::vector<ctl::Obstacle> tracks;
+  tracks.reserve(10);
   for (int i = 0; i < 10; ++i) {
     tracks.push_back(
         {{1.0 + 0.3 * i, (i % 2 ? 1.0 : -1.0) * (0.6 + 0.1 * i)}, {-0.4, 0.1 * (i % 3)}, 0.25});
   }
   std::vector<ctl::Pose2> path;
+  path.reserve(401);
   for (int i = 0; i <= 400; ++i)
     path.push_back({0.05 * i, 0.0, 0.0});
 
@@ -87,6 +90,7 @@ int main() {
   }
   const ctl::CollisionMonitor monitor({});
   std::vector<double> samples;
+  samples.reserve(kCycles);
   for (int i = 0; i < kCycles; ++i) {
     const double start = threadSeconds();
     const ctl::MonitorResult r = monitor.check({0.5, 0.1, 0.3}, points_body, 0.05);

@@ -45,6 +45,7 @@ namespace {
 std::vector<Eigen::Vector2d> cloud(double shift) {
   // 1500 points on a ring of radius 1-2.5 m around the origin.
   std::vector<Eigen::Vector2d> points;
+  points.reserve(1500);
   for (int i = 0; i < 1500; ++i) {
     const double a = 0.0042 * i;
     const double r = 1.0 + 1.5 * ((i * 37) % 100) / 100.0 + shift;
@@ -61,9 +62,11 @@ TEST(Allocations, ControlCycleAllocatesNothing) {
   g_counting = false;
   ASSERT_EQ(g_news.load(), 1U);
   std::vector<Pose2> path;
+  path.reserve(201);
   for (int i = 0; i <= 200; ++i)
     path.push_back({0.05 * i, 0.0, 0.0});
   std::vector<Obstacle> tracks;
+  tracks.reserve(10);
   for (int i = 0; i < 10; ++i)
     tracks.push_back({{1.0 + 0.2 * i, 0.5}, {-0.3, 0.0}, 0.25});
   const auto a = cloud(0.0);

@@ -46,6 +46,11 @@ TEST(Controller, StatusesWithoutInputs) {
   out = controller.update(0.05);
   EXPECT_EQ(out.status, ControlStatus::kFollowing);
   EXPECT_GT(out.twist.vx, 0.0);
+  // 1.5 m to the local goal (1.5, 0), then 1.5 m of path.
+  EXPECT_NEAR(out.distance_remaining_m, 3.0, 1e-9);
+  controller.setState({1.0, 0.5, 0}, {});
+  // Local goal at 1 + sqrt(2) on the path: 1.5 m to it, 3 - 2.414 m after it.
+  EXPECT_NEAR(controller.update(0.05).distance_remaining_m, 1.5 + 3.0 - 1.0 - std::sqrt(2.0), 1e-9);
   controller.setPath({});
   out = controller.update(0.05);
   EXPECT_EQ(out.status, ControlStatus::kNoPath);

@@ -30,10 +30,10 @@ void append(std::vector<std::string>& errors, const std::vector<std::string>& mo
     errors.push_back(std::string(prefix) + e);
 }
 
-std::vector<std::string> checked(const ControllerParams& params) {
-  auto errors = params.validate();
+ControllerParams checked(ControllerParams params) {
+  const auto errors = params.validate();
   if (!errors.empty()) throw std::invalid_argument("controller parameters: " + errors.front());
-  return errors;
+  return params;
 }
 
 }  // namespace
@@ -119,7 +119,7 @@ std::vector<std::string> ControllerParams::validate() const {
 }
 
 Controller::Controller(ControllerParams params)
-    : params_((checked(params), std::move(params))),
+    : params_(checked(std::move(params))),
       kinematics_(params_.geometry),
       footprint_(params_.footprint) {}
 
@@ -264,6 +264,8 @@ ControlOutput Controller::update(double dt_s) {
   out.local_goal_m = context.local_goal.position_m;
   out.local_goal_arc_m = context.local_goal.arc_m;
   out.goal_distance_m = goal_distance;
+  out.distance_remaining_m = (context.local_goal.position_m - robot).norm() +
+                             (local_goal_.length() - context.local_goal.arc_m);
   Twist2 desired;
   if (xy_reached_) {
     desired.wz = headingRate(context);

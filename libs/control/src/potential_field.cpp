@@ -206,7 +206,7 @@ std::vector<std::string> ApfParams::validate() const {
 }
 
 DapfController::DapfController(ControllerParams params, DapfParams dapf)
-    : Controller(checked(std::move(params), dapf, "dapf parameters")), dapf_(std::move(dapf)) {}
+    : Controller(checked(std::move(params), dapf, "dapf parameters")), dapf_(dapf) {}
 
 Proposal DapfController::propose(const ControlContext& context) {
   Proposal proposal;
@@ -269,7 +269,7 @@ Proposal DapfController::propose(const ControlContext& context) {
 }
 
 ApfController::ApfController(ControllerParams params, ApfParams apf)
-    : Controller(checked(std::move(params), apf, "apf parameters")), apf_(std::move(apf)) {}
+    : Controller(checked(std::move(params), apf, "apf parameters")), apf_(apf) {}
 
 Proposal ApfController::propose(const ControlContext& context) {
   Proposal proposal;

@@ -69,10 +69,12 @@ struct ControlOutput {
   double local_goal_arc_m = 0.0;                           // along the path
   ForceTerms forces;
   double min_clearance_m = 0.0;  // footprint to the nearest obstacle point (inf: none)
-  double goal_distance_m = 0.0;  // robot to the final goal
-  double speed_scale = 1.0;      // obstacle and goal slow-down applied (0..1)
-  bool limited = false;          // the velocity, acceleration or jerk limits changed it
-  int escapes = 0;               // escapes in a row without progress
+  double goal_distance_m = 0.0;  // robot to the final goal, straight
+  // Along the path: robot to the local goal, then the path from there to its end.
+  double distance_remaining_m = 0.0;
+  double speed_scale = 1.0;  // obstacle and goal slow-down applied (0..1)
+  bool limited = false;      // the velocity, acceleration or jerk limits changed it
+  int escapes = 0;           // escapes in a row without progress
 };
 
 struct ProgressParams {
@@ -146,7 +148,6 @@ struct Proposal {
   Twist2 twist;                  // body frame
   ForceTerms forces;             // field controllers
   double min_clearance_m = 0.0;  // footprint to the nearest point
-  bool speed_scaled = false;     // the algorithm scaled the speed itself (DWA)
 };
 
 class Controller {
