@@ -227,7 +227,7 @@ std::size_t DStarLite::initialSearch() {
       if (s == goal_ || (f[off] == kInfinity && s != start_)) return;
       Node& n = nodes[s];
       if (!(candidate < n.rhs)) return;
-      const bool queued = open_.contains(s);
+      const bool queued = n.rhs < n.g;  // in the queue = inconsistent; rhs only falls here
       n.rhs = candidate;
       const Key k = keyOf(candidate, static_cast<std::uint32_t>(ux + kDirX[d]),
                           static_cast<std::uint32_t>(uy + kDirY[d]));
