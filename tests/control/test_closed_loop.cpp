@@ -40,6 +40,8 @@ void addSegment(std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& a,
 
 struct LoopRun {
   bool reached = false;
+  bool escaped = false;  // the status was `escaping` at some point
+  bool stuck = false;    // ... `stuck`
   double time_s = 0.0;
   double min_clearance_m = std::numeric_limits<double>::infinity();
   Pose2 final_pose;
@@ -56,6 +58,8 @@ LoopRun simulate(Controller& controller, const std::vector<Pose2>& path,
   for (double t = 0.0; t < duration_s; t += kDt) {
     controller.setState(pose, twist);
     const ControlOutput out = controller.update(kDt);
+    run.escaped = run.escaped || out.status == ControlStatus::kEscaping;
+    run.stuck = run.stuck || out.status == ControlStatus::kStuck;
     if (out.status == ControlStatus::kGoalReached) {
       run.reached = true;
       run.time_s = t;
@@ -120,6 +124,27 @@ TEST_P(EveryController, FollowsAnLShapedCorridor) {
   EXPECT_TRUE(run.reached) << controller->name() << " ended at " << run.final_pose.x << ", "
                            << run.final_pose.y;
   EXPECT_GT(run.min_clearance_m, 0.05) << controller->name();
+}
+
+TEST_P(EveryController, GetsPastAShortWallAcrossThePath) {
+  // A wall 1.2 m wide straight across the path at x = 2, the goal 2 m behind it: a symmetric
+  // local minimum for a field. The field controllers detect the trap and escape around it (the
+  // virtual repulsive point and the tangential field: about 40 s). DWA's 1.5 s rollouts do not
+  // see around it and it has no field to escape with: it must report `stuck` so that the
+  // navigator replans.
+  auto controller = make();
+  std::vector<Eigen::Vector2d> wall;
+  addSegment(wall, {2.0, -0.6}, {2.0, 0.6});
+  const auto path = polyline({{0, 0}, {4, 0}}, 0.0);
+  const LoopRun run = simulate(*controller, path, wall, {0, 0, 0}, 90.0);
+  EXPECT_GT(run.min_clearance_m, 0.02) << controller->name();
+  if (GetParam() == Algorithm::kDwa) {
+    EXPECT_TRUE(run.stuck);
+    return;
+  }
+  EXPECT_TRUE(run.escaped) << controller->name();
+  EXPECT_TRUE(run.reached) << controller->name() << " ended at " << run.final_pose.x << ", "
+                           << run.final_pose.y;
 }
 
 INSTANTIATE_TEST_SUITE_P(Control, EveryController,
