@@ -12,15 +12,12 @@
 #include <vector>
 
 #include "costmap_probe.hpp"
+#include "sim_graph.hpp"
 
 namespace {
 
 using namespace amr::test::costmap;
-using amr::test::ChildProcess;
 
-std::string bin(const std::string& name) {
-  return amr::test::binDir() + "/" + name;
-}
 std::string source(const std::string& rel) {
   return amr::test::sourceDir() + "/" + rel;
 }
@@ -55,30 +52,11 @@ std::string writeScenario() {
 TEST(CostmapSim, AppearingObstacleIsASmallUpdateBox) {
   Probe probe("global_costmap");  // first: it chooses the domain the children inherit
   const std::string scenario = writeScenario();
-  ChildProcess sim(bin("amr_simulator"),
-                   {"--name", "simulator", "--params-file", source("config/params/sim.yaml"),
-                    "--param", "camera.enabled:=false", "--param", "scenario_file:=" + scenario});
-  ChildProcess rsp(
-      bin("amr_robot_state_publisher"),
-      {"--name", "robot_state_publisher", "--params-file", source("config/params/sim.yaml")});
-  ChildProcess fusion(
-      bin("amr_scan_fusion"),
-      {"--name", "scan_fusion", "--params-file", source("config/params/scan_fusion.yaml"),
-       "--param", "use_sim_time:=true", "--param", "depth_topics:=[]", "--param",
-       "camera_info_topics:=[]", "--param", "camera_frames:=[]"});
-  ChildProcess mapping(
-      bin("amr_mapping"),
-      {"--name", "mapping", "--params-file", source("config/params/mapping.yaml"), "--param",
-       "use_sim_time:=true", "--param", "mode:=localization", "--param",
-       "map_yaml:=config/maps/cim_lab.yaml", "--param", "initial_pose.mode:=pose", "--param",
-       "initial_pose.x_m:=1.0", "--param", "initial_pose.std_xy_m:=0.05"});
-  ChildProcess costmap(bin("amr_costmap"), {"--name", "global_costmap", "--params-file",
-                                            source("config/params/global_costmap.yaml"), "--param",
-                                            "use_sim_time:=true"});
-  const auto output = [&] {
-    return "--- simulator\n" + sim.output() + "--- scan_fusion\n" + fusion.output() +
-           "--- mapping\n" + mapping.output() + "--- costmap\n" + costmap.output();
-  };
+  amr::test::SimGraphOptions graph_options;
+  graph_options.scenario_file = scenario;
+  graph_options.global_costmap = true;
+  amr::test::SimGraph graph(graph_options);
+  const auto output = [&] { return graph.output(); };
   const Grid& g = probe.global;
   ASSERT_TRUE(probe.spinUntil([&] { return g.fulls > 0; }, 30s)) << output();
   ASSERT_EQ(g.width, 620U);
@@ -101,8 +79,8 @@ TEST(CostmapSim, AppearingObstacleIsASmallUpdateBox) {
       if (u.stamp_ns >= kAppearNs && coversBox(u)) return &u;
     return static_cast<const Update*>(nullptr);
   };
-  ASSERT_TRUE(
-      probe.spinUntil([&] { return found() != nullptr || sim.wait(0ms).has_value(); }, 40s));
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return found() != nullptr || graph.simulator().wait(0ms).has_value(); }, 40s));
   ASSERT_NE(found(), nullptr) << g.updates.size() << " updates\n" << output();
   const Update u = *found();
   const std::size_t map_cells = static_cast<std::size_t>(g.width) * g.height;

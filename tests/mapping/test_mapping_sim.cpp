@@ -13,17 +13,14 @@
 #include <vector>
 
 #include "mapping_probe.hpp"
+#include "sim_graph.hpp"
 
 namespace {
 
 using namespace amr::test::mapping;
-using amr::test::ChildProcess;
 
 std::string bin(const std::string& name) {
   return amr::test::binDir() + "/" + name;
-}
-std::string source(const std::string& rel) {
-  return amr::test::sourceDir() + "/" + rel;
 }
 
 // The numbers after "x:", "y:", "sec:", "nanosec:" in `amr topic echo` output (first of each).
@@ -39,28 +36,13 @@ double field(const std::string& text, const std::string& key) {
 
 TEST(MappingSim, LocalizesOnCimLabAfterInitialPose) {
   Probe probe;  // first: it chooses the domain the children inherit
-  ChildProcess sim(bin("amr_simulator"),
-                   {"--name", "simulator", "--params-file", source("config/params/sim.yaml"),
-                    "--param", "camera.enabled:=false", "--rate", "2"});
-  ChildProcess rsp(
-      bin("amr_robot_state_publisher"),
-      {"--name", "robot_state_publisher", "--params-file", source("config/params/sim.yaml")});
-  ChildProcess fusion(
-      bin("amr_scan_fusion"),
-      {"--name", "scan_fusion", "--params-file", source("config/params/scan_fusion.yaml"),
-       "--param", "use_sim_time:=true", "--param", "depth_topics:=[]", "--param",
-       "camera_info_topics:=[]", "--param", "camera_frames:=[]"});
   // corridor_static starts at (1, 0, 0); the parameter pose is 1.5 m off along the corridor.
-  ChildProcess mapping(
-      bin("amr_mapping"),
-      {"--name", "mapping", "--params-file", source("config/params/mapping.yaml"), "--param",
-       "use_sim_time:=true", "--param", "mode:=localization", "--param",
-       "map_yaml:=config/maps/cim_lab.yaml", "--param", "initial_pose.mode:=pose", "--param",
-       "initial_pose.x_m:=2.5", "--param", "initial_pose.std_xy_m:=0.1"});
-  const auto output = [&] {
-    return "--- simulator\n" + sim.output() + "--- scan_fusion\n" + fusion.output() +
-           "--- mapping\n" + mapping.output();
-  };
+  amr::test::SimGraphOptions graph_options;
+  graph_options.sim_args = {"--rate", "2"};
+  graph_options.initial_x_m = 2.5;
+  graph_options.initial_std_xy_m = 0.1;
+  amr::test::SimGraph graph(graph_options);
+  const auto output = [&] { return graph.output(); };
   ASSERT_TRUE(probe.spinUntil([&] { return probe.maps > 0; }, 20s)) << output();
   EXPECT_EQ(probe.map_width, 620U);
   EXPECT_EQ(probe.map_height, 300U);
@@ -114,24 +96,12 @@ TEST(MappingSim, LocalizesOnCimLabAfterInitialPose) {
 
 TEST(MappingSim, SlamPairsEachScanWithItsScanPointsCloud) {
   Probe probe;  // first: it chooses the domain the children inherit
-  ChildProcess sim(bin("amr_simulator"),
-                   {"--name", "simulator", "--params-file", source("config/params/sim.yaml"),
-                    "--param", "camera.enabled:=false", "--rate", "2"});
-  ChildProcess rsp(
-      bin("amr_robot_state_publisher"),
-      {"--name", "robot_state_publisher", "--params-file", source("config/params/sim.yaml")});
-  ChildProcess fusion(
-      bin("amr_scan_fusion"),
-      {"--name", "scan_fusion", "--params-file", source("config/params/scan_fusion.yaml"),
-       "--param", "use_sim_time:=true", "--param", "depth_topics:=[]", "--param",
-       "camera_info_topics:=[]", "--param", "camera_frames:=[]"});
-  ChildProcess mapping(bin("amr_mapping"),
-                       {"--name", "mapping", "--params-file", source("config/params/mapping.yaml"),
-                        "--param", "use_sim_time:=true", "--param", "diagnostics_period_s:=0.5"});
-  const auto output = [&] {
-    return "--- simulator\n" + sim.output() + "--- scan_fusion\n" + fusion.output() +
-           "--- mapping\n" + mapping.output();
-  };
+  amr::test::SimGraphOptions graph_options;
+  graph_options.sim_args = {"--rate", "2"};
+  graph_options.localization = false;
+  graph_options.mapping_args = {"--param", "diagnostics_period_s:=0.5"};
+  amr::test::SimGraph graph(graph_options);
+  const auto output = [&] { return graph.output(); };
   ASSERT_TRUE(probe.spinUntil(
       [&] { return probe.counter("input /scan_points", "scans_with_points") >= 20; }, 40s))
       << output();

@@ -19,15 +19,12 @@
 #include <vector>
 
 #include "planner_probe.hpp"
+#include "sim_graph.hpp"
 
 namespace {
 
 using namespace amr::test::planner;
-using amr::test::ChildProcess;
 
-std::string bin(const std::string& name) {
-  return amr::test::binDir() + "/" + name;
-}
 std::string source(const std::string& rel) {
   return amr::test::sourceDir() + "/" + rel;
 }
@@ -78,37 +75,14 @@ int lethalPose(const Plan& plan, const Grid& g) {
 TEST(PlannerSim, GoalPoseGivesAPlanAndAnObstacleAReplanWithinHalfASecond) {
   Probe probe;  // first: it chooses the domain the children inherit
   const std::string scenario = writeScenario();
-  ChildProcess sim(bin("amr_simulator"),
-                   {"--name", "simulator", "--params-file", source("config/params/demo.yaml"),
-                    "--param", "camera.enabled:=false", "--param", "scenario_file:=" + scenario});
-  ChildProcess rsp(
-      bin("amr_robot_state_publisher"),
-      {"--name", "robot_state_publisher", "--params-file", source("config/params/demo.yaml")});
-  ChildProcess odom(bin("amr_odom_fusion"),
-                    {"--name", "odom_fusion", "--params-file",
-                     source("config/params/odom_fusion.yaml"), "--param", "use_sim_time:=true"});
-  ChildProcess fusion(
-      bin("amr_scan_fusion"),
-      {"--name", "scan_fusion", "--params-file", source("config/params/scan_fusion.yaml"),
-       "--param", "use_sim_time:=true", "--param", "depth_topics:=[]", "--param",
-       "camera_info_topics:=[]", "--param", "camera_frames:=[]"});
-  ChildProcess mapping(
-      bin("amr_mapping"),
-      {"--name", "mapping", "--params-file", source("config/params/mapping.yaml"), "--param",
-       "use_sim_time:=true", "--param", "mode:=localization", "--param",
-       "map_yaml:=config/maps/cim_lab.yaml", "--param", "initial_pose.mode:=pose", "--param",
-       "initial_pose.x_m:=1.0", "--param", "initial_pose.std_xy_m:=0.05"});
-  ChildProcess costmap(bin("amr_costmap"), {"--name", "global_costmap", "--params-file",
-                                            source("config/params/global_costmap.yaml"), "--param",
-                                            "use_sim_time:=true"});
-  ChildProcess planner(bin("amr_planner"),
-                       {"--name", "planner", "--params-file", source("config/params/planner.yaml"),
-                        "--param", "use_sim_time:=true"});
-  const auto output = [&] {
-    return "--- simulator\n" + sim.output() + "--- odom_fusion\n" + odom.output() +
-           "--- scan_fusion\n" + fusion.output() + "--- mapping\n" + mapping.output() +
-           "--- costmap\n" + costmap.output() + "--- planner\n" + planner.output();
-  };
+  amr::test::SimGraphOptions graph_options;
+  graph_options.sim_params = "config/params/demo.yaml";  // odom -> base_footprint from the fusion
+  graph_options.scenario_file = scenario;
+  graph_options.odom_fusion = true;
+  graph_options.global_costmap = true;
+  graph_options.planner = true;
+  amr::test::SimGraph graph(graph_options);
+  const auto output = [&] { return graph.output(); };
   const Grid& g = probe.global;
   ASSERT_TRUE(probe.spinUntil([&] { return g.fulls > 0 && probe.truths > 0; }, 30s)) << output();
   ASSERT_TRUE(probe.goalsMatched(10s)) << output();
@@ -153,7 +127,8 @@ TEST(PlannerSim, GoalPoseGivesAPlanAndAnObstacleAReplanWithinHalfASecond) {
     }
     return static_cast<const Plan*>(nullptr);
   };
-  ASSERT_TRUE(probe.spinUntil([&] { return found() != nullptr || sim.wait(0ms).has_value(); }, 40s))
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return found() != nullptr || graph.simulator().wait(0ms).has_value(); }, 40s))
       << output();
   ASSERT_NE(found(), nullptr) << probe.plans.size() << " plans\n" << output();
   const Plan around = *found();
