@@ -27,7 +27,7 @@ constexpr double kBoxX = 2.6, kBoxY = 0.3, kHalf = 0.2;
 constexpr std::int64_t kAppearNs = 2'010'000'000;
 
 std::string writeScenario() {
-  const std::string path = "/tmp/" + amr::test::unique("costmap_appearing") + ".yaml";
+  std::string path = "/tmp/" + amr::test::unique("costmap_appearing") + ".yaml";
   std::ofstream f(path);
   f << "name: costmap_appearing\n"
     << "description: a box appears 1.6 m ahead of the robot at t = 2 s\n"
