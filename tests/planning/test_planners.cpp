@@ -226,6 +226,50 @@ TEST(DStarLite, MemoryPerCellWithinTarget) {
   EXPECT_LE(planner->bytesPerCell(), 40.0);
 }
 
+// plan() from a lethal start searches nothing; D* Lite's first search (its own loop) then runs
+// at the first replan() that has a valid start, after cells changed in between: the costs of a
+// brute-force Dijkstra on 200 random grids, each after a few random changes.
+TEST(DStarLite, FirstSearchAfterAnInvalidStartEqualsDijkstra) {
+  std::mt19937 rng(14);
+  std::uniform_int_distribution<std::uint32_t> size(4, 24);
+  int ok = 0;
+  for (int run = 0; run < 200; ++run) {
+    cm::Costmap m = pl::test::randomGrid(rng, size(rng), size(rng), 0.3);
+    pl::PlannerParams p;
+    p.cost_weight = run % 2 == 0 ? 3.0 : 0.0;
+    std::uniform_int_distribution<std::int64_t> cx(0, m.width() - 1);
+    std::uniform_int_distribution<std::int64_t> cy(0, m.height() - 1);
+    const Cell start{cx(rng), cy(rng)};
+    const Cell goal{cx(rng), cy(rng)};
+    if (start == goal) continue;
+    m.setCost(start.x, start.y, cm::kLethalObstacle);
+    m.setCost(goal.x, goal.y, cm::kFreeSpace);
+    pl::DStarLite dstar(m, p);
+    ASSERT_EQ(dstar.plan(start, goal).status, PlanStatus::kInvalidStart);
+    std::vector<Cell> changed = {start};
+    m.setCost(start.x, start.y, cm::kFreeSpace);
+    for (int k = 0; k < 3; ++k) {
+      const Cell c{cx(rng), cy(rng)};
+      if (c == goal || c == start) continue;
+      m.setCost(c.x, c.y, rng() % 2 == 0 ? cm::kLethalObstacle : cm::kFreeSpace);
+      changed.push_back(c);
+    }
+    dstar.updateCells(changed);
+    const pl::PlanResult r = dstar.replan(start);
+    const double expected = pl::test::dijkstra(m, p, start, goal);
+    SCOPED_TRACE(::testing::Message() << "run " << run);
+    if (expected == kInf) {
+      EXPECT_EQ(r.status, PlanStatus::kNoPath);
+      continue;
+    }
+    ASSERT_TRUE(r.ok());
+    EXPECT_NEAR(r.cost, expected, tolerance(expected));
+    expectValidPath(m, p, r, start, goal);
+    ++ok;
+  }
+  EXPECT_GT(ok, 50);
+}
+
 // Random sequences of changes: cells blocked and freed (lethal, inscribed, unknown, inflated,
 // free) next to the robot and anywhere, the robot moving 1-3 cells along its path between
 // them. After each, D* Lite's repaired path costs what a fresh A* finds, with the same status.
