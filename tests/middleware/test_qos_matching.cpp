@@ -85,6 +85,7 @@ std::map<std::string, Expectation> expectations() {
       {"planner/goal", state},
       {"planner/status", latched},
       {"tracked_obstacles", state},
+      {"controller/status", state},
       {"navigate/goal", state},
       {"navigate/cancel", state},
       {"navigate/status", latched},

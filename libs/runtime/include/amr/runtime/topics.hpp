@@ -66,6 +66,7 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kPlannerGoal, PlannerGoal, "planner/goal", state(10))                                       \
   X(kPlannerStatus, PlannerStatus, "planner/status", latched())                                 \
   X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
+  X(kControllerStatus, ControllerStatus, "controller/status", state(10)) /* each cycle */       \
   /* goals are acknowledged on navigate/status, not latched (docs/navigation-protocol.md) */    \
   X(kNavigationGoal, NavigationGoal, "navigate/goal", state(10))                                \
   X(kNavigationCancel, NavigationCancel, "navigate/cancel", state(5))                           \

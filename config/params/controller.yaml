@@ -1,0 +1,22 @@
+# amr_controller (docs/control.md, The amr_controller node): DAPF (or APF, DWA) on /plan,
+# /scan_points, /tracked_obstacles and /odometry/filtered, the collision monitor, /cmd_vel and
+# controller/status. Units are in the names; every key: docs/parameters.md.
+controller:
+  ros__parameters:
+    odom_frame: odom
+    robot_base_frame: base_footprint
+    algorithm: dapf  # or apf, dwa (the baselines)
+    rate_hz: 20.0
+    odom_timeout_s: 0.5
+    local_goal_distance_m: 1.5
+    max_speed_mps: 0.5
+    xy_goal_tolerance_m: 0.10
+    yaw_goal_tolerance_rad: 0.15
+    dapf:
+      eta_v: 5.0  # 0: the static DAPF
+      dynamic_form: derived
+    monitor:
+      horizon_s: 1.0
+      stop_margin_m: 0.05
+      slow_margin_m: 0.25
+      max_age_s: 0.5

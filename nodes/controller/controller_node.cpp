@@ -1,0 +1,446 @@
+#include "controller_node.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "amr/geometry/conversions.hpp"
+#include "amr/runtime/run_node.hpp"
+#include "amr/runtime/topics.hpp"
+
+namespace amr::controller_node {
+
+namespace {
+
+constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double seconds(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-9;
+}
+
+void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& errors,
+                 const std::string& prefix) {
+  for (const auto& e : errors)
+    out.push_back(prefix + e);
+}
+
+std::unique_ptr<control::Controller> makeConfigured(const control::ControllerConfig& c) {
+  try {
+    return control::makeController(c);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+}
+
+control::CollisionMonitor makeMonitor(const control::CollisionMonitorParams& p) {
+  try {
+    return control::CollisionMonitor(p);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(e.what());
+  }
+}
+
+// A double parameter with unit and range, to keep the declarations short.
+template <class G>
+void num(G& g, std::string_view name, double& field, const char* description, const char* unit,
+         double lo, double hi) {
+  g.declare(name, field, {.description = description, .unit = unit, .min = lo, .max = hi});
+}
+
+template <class G>
+void declareEscape(G g, control::EscapeParams& e) {
+  num(g, "trap_gain", e.trap_gain, "repulsion of a virtual point at a trap (4.7 form)", "", 0.0,
+      100.0);
+  num(g, "trap_radius_m", e.trap_radius_m, "a trap point repels within this distance", "m", 0.0,
+      10.0);
+  num(g, "tangential_gain", e.tangential_gain, "the repulsion turned by 90 degrees while escaping",
+      "", 0.0, 100.0);
+}
+
+}  // namespace
+
+std::vector<std::string> ControllerNode::Params::validate() const {
+  std::vector<std::string> errors;
+  if (odom_frame.empty()) errors.emplace_back("odom_frame must not be empty");
+  if (robot_base_frame.empty()) errors.emplace_back("robot_base_frame must not be empty");
+  if (!odom_frame.empty() && odom_frame == robot_base_frame)
+    errors.emplace_back("odom_frame and robot_base_frame must differ");
+  if (points_topic.empty()) errors.emplace_back("points_topic must not be empty");
+  if (!std::isfinite(rate_hz) || rate_hz <= 0.0) errors.emplace_back("rate_hz must be > 0");
+  if (!std::isfinite(odom_timeout_s) || odom_timeout_s <= 0.0)
+    errors.emplace_back("odom_timeout_s must be > 0");
+  if (!std::isfinite(filter_timeout_s) || filter_timeout_s <= 0.0)
+    errors.emplace_back("filter_timeout_s must be > 0");
+  addPrefixed(errors, controller.validate(), "");
+  addPrefixed(errors, monitor.validate(), "monitor.");
+  return errors;
+}
+
+void ControllerNode::declareParams(params::Registry& r, Params& p) {
+  r.declare("odom_frame", p.odom_frame,
+            {.description = "the frame the controller works in: the plan, points and tracks go "
+                            "into it"});
+  r.declare("robot_base_frame", p.robot_base_frame,
+            {.description = "the robot's frame (the footprint's, the command's)"});
+  num(r, "rate_hz", p.rate_hz, "control cycle: update(dt), the monitor, /cmd_vel", "Hz", 1.0,
+      200.0);
+  num(r, "odom_timeout_s", p.odom_timeout_s,
+      "/odometry/filtered older than this (node clock): zero command", "s", 0.01, 10.0);
+  r.declare("points_topic", p.points_topic,
+            {.description = "sensor_msgs/PointCloud2 with float32 x, y, z (scan fusion's "
+                            "/scan_points)"});
+  auto& c = p.controller;
+  r.declareEnum("algorithm", c.algorithm,
+                {{"dapf", control::Algorithm::kDapf},
+                 {"apf", control::Algorithm::kApf},
+                 {"dwa", control::Algorithm::kDwa}},
+                {.description = "DAPF (thesis 4.2), classic APF (4.4-4.8) or a holonomic DWA"});
+
+  auto& k = c.common;
+  num(r, "local_goal_distance_m", k.local_goal_distance_m,
+      "radius of the circle whose crossing with the path is the local goal", "m", 0.05, 20.0);
+  num(r, "xy_goal_tolerance_m", k.xy_goal_tolerance_m, "goal reached within this distance", "m",
+      0.0, 10.0);
+  num(r, "yaw_goal_tolerance_rad", k.yaw_goal_tolerance_rad, "... and this yaw error", "rad", 0.0,
+      3.2);
+  r.declareEnum(
+      "heading_mode", k.heading_mode,
+      {{"path", control::HeadingMode::kPathDirection}, {"hold", control::HeadingMode::kHold}},
+      {.description = "wz turns to the path direction at the local goal, or holds the "
+                      "heading the robot had when the path came"});
+  num(r, "heading_gain_per_s", k.heading_gain_per_s, "wz per rad of yaw error", "1/s", 0.0, 100.0);
+  num(r, "max_speed_mps", k.max_speed_mps, "translation speed |(vx, vy)|", "m/s", 0.0, 5.0);
+  num(r, "slow_distance_m", k.slow_distance_m, "full speed at this clearance or more", "m", 0.0,
+      10.0);
+  num(r, "stop_distance_m", k.stop_distance_m, "min_speed_factor at this clearance or less", "m",
+      0.0, 10.0);
+  num(r, "min_speed_factor", k.min_speed_factor, "speed factor at stop_distance_m", "", 0.0, 1.0);
+  num(r, "goal_slow_distance_m", k.goal_slow_distance_m,
+      "speed <= max_speed_mps x distance / this near the goal", "m", 0.0, 10.0);
+  num(r, "min_goal_speed_mps", k.min_goal_speed_mps, "... but at least this", "m/s", 0.0, 5.0);
+  r.declare("moving_tracks_only", k.moving_tracks_only,
+            {.description = "only tracks flagged moving feed the velocity term"});
+  auto l = r.group("limits");
+  auto& v = k.velocity_limits;
+  num(l, "max_vx_mps", v.max_vx_mps, "body x speed", "m/s", 0.0, 10.0);
+  num(l, "max_vy_mps", v.max_vy_mps, "body y speed", "m/s", 0.0, 10.0);
+  num(l, "max_wz_radps", v.max_wz_radps, "yaw rate", "rad/s", 0.0, 20.0);
+  num(l, "max_wheel_speed_radps", v.max_wheel_speed_radps, "each wheel", "rad/s", 0.0, 1000.0);
+  num(l, "max_accel_x_mps2", v.max_accel_x_mps2, "", "m/s^2", 0.0, 100.0);
+  num(l, "max_accel_y_mps2", v.max_accel_y_mps2, "", "m/s^2", 0.0, 100.0);
+  num(l, "max_accel_wz_radps2", v.max_accel_wz_radps2, "", "rad/s^2", 0.0, 1000.0);
+  auto& j = k.jerk_limits;
+  num(l, "max_jerk_x_mps3", j.max_jerk_x_mps3, "", "m/s^3", 0.0, 1000.0);
+  num(l, "max_jerk_y_mps3", j.max_jerk_y_mps3, "", "m/s^3", 0.0, 1000.0);
+  num(l, "max_jerk_wz_radps3", j.max_jerk_wz_radps3, "", "rad/s^3", 0.0, 10000.0);
+  auto pr = r.group("progress");
+  auto& g = k.progress;
+  num(pr, "window_s", g.window_s, "trap detection window", "s", 0.1, 100.0);
+  num(pr, "min_progress_m", g.min_progress_m, "less net displacement over the window: a trap", "m",
+      0.0, 10.0);
+  num(pr, "oscillation_travel_m", g.oscillation_travel_m,
+      "a trap with more travel meanwhile is an oscillation", "m", 0.0, 100.0);
+  num(pr, "escape_duration_s", g.escape_duration_s, "the escape terms stay on this long", "s", 0.0,
+      100.0);
+  pr.declare(
+      "max_escapes", g.max_escapes,
+      {.description = "more traps in a row: stuck (ask for a replan)", .min = 0.0, .max = 1000.0});
+  num(pr, "goal_exempt_distance_m", g.goal_exempt_distance_m,
+      "no trap is detected this close to the goal", "m", 0.0, 10.0);
+
+  auto d = r.group("dapf");
+  auto& dp = c.dapf;
+  num(d, "p", dp.p, "local-goal attraction gain (4.11)", "", 0.0, 1000.0);
+  num(d, "g", dp.g, "final-goal attraction gain (4.11)", "", 0.0, 1000.0);
+  num(d, "eta_x", dp.eta_x, "repulsion gain per obstacle point (4.14)", "", 0.0, 1000.0);
+  num(d, "rho0_m", dp.rho0_m, "repulsion's influence distance from the footprint", "m", 0.0, 10.0);
+  num(d, "eta_v", dp.eta_v, "relative-velocity gain (4.16); 0: the static DAPF", "", 0.0, 1000.0);
+  num(d, "rho0_dynamic_m", dp.rho0_dynamic_m, "the velocity term's influence distance", "m", 0.0,
+      20.0);
+  d.declareEnum(
+      "dynamic_form", dp.dynamic_form,
+      {{"derived", control::DynamicForm::kDerived}, {"printed", control::DynamicForm::kPrinted}},
+      {.description = "velocity terms only while V_Ri > 0 (the gradient of 4.16), or "
+                      "whenever rho <= rho0 (4.17 as printed)"});
+  num(d, "min_distance_m", dp.min_distance_m, "rho is clamped here", "m", 1e-4, 1.0);
+  num(d, "full_speed_force", dp.full_speed_force, "|F| for full speed; 0: always full", "", 0.0,
+      1000.0);
+  declareEscape(d.group("escape"), dp.escape);
+
+  auto a = r.group("apf");
+  auto& ap = c.apf;
+  num(a, "k", ap.k, "attraction gain (4.5)", "", 0.0, 1000.0);
+  num(a, "eta", ap.eta, "repulsion gain per point (4.7)", "", 0.0, 1000.0);
+  num(a, "rho0_m", ap.rho0_m, "influence distance from the footprint", "m", 0.0, 10.0);
+  a.declare("attract_local_goal", ap.attract_local_goal,
+            {.description = "attracted by the local goal instead of the final goal"});
+  num(a, "min_distance_m", ap.min_distance_m, "rho is clamped here", "m", 1e-4, 1.0);
+  num(a, "full_speed_force", ap.full_speed_force, "|F| for full speed; 0: always full", "", 0.0,
+      1000.0);
+  declareEscape(a.group("escape"), ap.escape);
+
+  auto w = r.group("dwa");
+  auto& wp = c.dwa;
+  w.declare("vx_samples", wp.vx_samples,
+            {.description = "samples of vx", .min = 1.0, .max = 100.0});
+  w.declare("vy_samples", wp.vy_samples,
+            {.description = "samples of vy", .min = 1.0, .max = 100.0});
+  w.declare("wz_samples", wp.wz_samples,
+            {.description = "samples of wz", .min = 1.0, .max = 100.0});
+  num(w, "sim_time_s", wp.sim_time_s, "rollout length", "s", 0.01, 10.0);
+  num(w, "sim_step_s", wp.sim_step_s, "rollout step", "s", 0.001, 10.0);
+  num(w, "window_time_s", wp.window_time_s,
+      "velocities reachable from the measured one at the acceleration limits", "s", 0.0, 10.0);
+  num(w, "goal_weight", wp.goal_weight, "cost of the end's distance to the local goal", "", 0.0,
+      1000.0);
+  num(w, "path_weight", wp.path_weight, "cost of the end's distance to the path", "", 0.0, 1000.0);
+  num(w, "heading_weight", wp.heading_weight, "cost of the yaw error", "", 0.0, 1000.0);
+  num(w, "clearance_weight", wp.clearance_weight, "reward of clearance", "", 0.0, 1000.0);
+  num(w, "clearance_cap_m", wp.clearance_cap_m, "clearance counts up to this", "m", 0.0, 10.0);
+  num(w, "velocity_weight", wp.velocity_weight, "reward of speed", "", 0.0, 1000.0);
+  num(w, "collision_margin_m", wp.collision_margin_m, "closer rollouts are rejected", "m", 0.0,
+      1.0);
+
+  auto m = r.group("monitor");
+  auto& mp = p.monitor;
+  num(m, "horizon_s", mp.horizon_s, "the command is predicted this far ahead", "s", 0.0, 10.0);
+  num(m, "time_step_s", mp.time_step_s, "prediction step (horizon / step <= 400)", "s", 0.001, 1.0);
+  num(m, "stop_margin_m", mp.stop_margin_m, "stop zone: the footprint grown by this", "m", 0.0,
+      2.0);
+  num(m, "slow_margin_m", mp.slow_margin_m, "slow-down zone: grown by this", "m", 0.0, 5.0);
+  num(m, "slow_factor", mp.slow_factor, "command scale in the slow-down zone", "", 0.0, 1.0);
+  num(m, "max_age_s", mp.max_age_s, "points older than this (or none yet) stop the robot", "s", 0.0,
+      10.0);
+
+  r.declare("filter_queue_size", p.filter_queue_size,
+            {.description = "clouds held until their transforms arrive; when full the oldest is "
+                            "dropped",
+             .min = 1.0,
+             .max = 1000.0});
+  num(r, "filter_timeout_s", p.filter_timeout_s,
+      "how long a cloud waits for odom_frame at its stamp before it is dropped", "s", 0.001, 10.0);
+  declareDiagnosticsPeriod(r, p.diagnostics_period_s);
+}
+
+ControllerNode::ControllerNode(Node& node, const Params& p)
+    : node_(node),
+      p_(p),
+      listener_(node, buffer_),
+      controller_(makeConfigured(p.controller)),
+      monitor_(makeMonitor(p.monitor)),
+      diagnostics_(node, p.diagnostics_period_s, "controller") {
+  strings_.frame_id = p.odom_frame;
+  strings_.algorithm = control::toString(p.controller.algorithm);
+  cmd_pub_ = node.createPublisher(topics::kCmdVel);
+  status_pub_ = node.createPublisher(topics::kControllerStatus);
+  plan_sub_ = node.createSubscription(
+      topics::kPlan, [this](const msg::Path& m, const dds::SampleInfo&) { onPlan(m); });
+  tracks_sub_ = node.createSubscription(
+      topics::kTrackedObstacles,
+      [this](const msg::TrackedObstacleArray& m, const dds::SampleInfo&) { onTracks(m); });
+  odom_sub_ = node.createSubscription(
+      topics::kOdometryFiltered,
+      [this](const msg::Odometry& m, const dds::SampleInfo&) { onOdom(m); });
+  clouds_ = std::make_unique<tf_ros::CloudIntake>(
+      node, listener_,
+      tf_ros::CloudIntakeParams{.topic = p.points_topic,
+                                .target_frame = p.odom_frame,
+                                .robot_base_frame = p.robot_base_frame,
+                                .queue_size = static_cast<std::size_t>(p.filter_queue_size),
+                                .timeout_s = p.filter_timeout_s,
+                                .recent_s = kRecentS},
+      [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
+  node.onTimeJump([this](const TimeJump&) { onTimeJump(); });
+  node.createTimer(
+      std::chrono::duration_cast<Duration>(std::chrono::duration<double>(1.0 / p.rate_hz)),
+      [this] { tick(); });
+  diagnostics_.add("input " + node.resolveTopic(topics::kPlan.name),
+                   [this](DiagnosticStatusBuilder& s) { reportInput(s, plan_, "plan"); });
+  diagnostics_.add("input " + node.resolveTopic(p.points_topic),
+                   [this](DiagnosticStatusBuilder& s) {
+                     clouds_->report(s, p_.diagnostics_period_s);
+                     s.add("points", static_cast<std::uint64_t>(points_odom_.size()));
+                   });
+  diagnostics_.add("input " + node.resolveTopic(topics::kTrackedObstacles.name),
+                   [this](DiagnosticStatusBuilder& s) { reportInput(s, tracks_in_, "tracks"); });
+  diagnostics_.add("input " + node.resolveTopic(topics::kOdometryFiltered.name),
+                   [this](DiagnosticStatusBuilder& s) { reportInput(s, odom_, "odometry"); });
+  diagnostics_.add("control", [this](DiagnosticStatusBuilder& s) { reportLoop(s); });
+  node.log().info("{} at {} Hz in {}: /cmd_vel after the collision monitor", strings_.algorithm,
+                  p.rate_hz, p.odom_frame);
+}
+
+void ControllerNode::onPlan(const msg::Path& m) {
+  ++plan_.received;
+  ++plan_.period;
+  plan_.last_ns = node_.nowNs();
+  fromMsg(m, path_in_);
+  if (path_in_.poses.empty()) {
+    // The navigator's off switch: an empty /plan stops the controller (docs/control.md).
+    have_path_ = false;
+    path_.clear();
+    controller_->setPath(path_);
+    node_.log().info("empty plan: controller off");
+    return;
+  }
+  for (const auto& q : path_in_.poses) {
+    if (!q.isFinite()) {
+      plan_.rejected.note(node_.nowNs(), "a pose is not finite: plan ignored");
+      return;
+    }
+  }
+  path_.assign(path_in_.poses.begin(), path_in_.poses.end());
+  if (path_in_.frame_id != p_.odom_frame) {
+    // Once, at the latest transform: odom drifts slowly, and a new plan comes often enough.
+    const auto t = buffer_.lookup(p_.odom_frame, path_in_.frame_id, tf::kLatestTime);
+    if (!t.ok()) {
+      plan_.rejected.note(node_.nowNs(), "no transform from '" + path_in_.frame_id + "' to '" +
+                                             p_.odom_frame + "': " + t.error().message);
+      return;
+    }
+    const geometry::Pose2 T = geometry::toPose2(t.value().transform);
+    for (auto& q : path_)
+      q = T * q;
+  }
+  have_path_ = true;
+  controller_->setPath(path_);
+}
+
+void ControllerNode::onCloud(const tf_ros::CloudInFrame& in) {
+  ++clouds_in_.received;
+  const geometry::Transform3& T = in.sensor;
+  points_odom_.clear();
+  for (const auto& q : in.cloud.points)
+    points_odom_.push_back(T.apply(q.cast<double>()).head<2>());
+  points_stamp_ns_ = in.cloud.stamp_ns;
+  have_points_ = true;
+  controller_->setObstacles(points_odom_);
+}
+
+void ControllerNode::onTracks(const msg::TrackedObstacleArray& m) {
+  ++tracks_in_.received;
+  ++tracks_in_.period;
+  tracks_in_.last_ns = node_.nowNs();
+  const std::string frame = fromMsg(m, tracks_);
+  if (frame != p_.odom_frame) {
+    tracks_in_.rejected.note(node_.nowNs(), "frame '" + frame + "', not '" + p_.odom_frame + "'");
+    tracks_.clear();
+  }
+  controller_->setTracks(tracks_);
+}
+
+void ControllerNode::onOdom(const msg::Odometry& m) {
+  ++odom_.received;
+  ++odom_.period;
+  const OdomInput o = fromMsg(m);
+  if (o.frame_id != p_.odom_frame) {
+    odom_.rejected.note(node_.nowNs(), "frame '" + o.frame_id + "', not '" + p_.odom_frame + "'");
+    return;
+  }
+  if (!o.pose.isFinite() || !o.body_twist.isFinite()) {
+    odom_.rejected.note(node_.nowNs(), "pose or twist not finite");
+    return;
+  }
+  odom_.last_ns = node_.nowNs();
+  odom_ns_ = odom_.last_ns;
+  have_odom_ = true;
+  pose_ = o.pose;
+  controller_->setState(o.pose, o.body_twist);
+}
+
+void ControllerNode::onTimeJump() {
+  // /clock went back: what was measured belongs to another time line.
+  controller_->reset();
+  have_path_ = false;
+  have_odom_ = false;
+  have_points_ = false;
+  last_tick_ns_ = 0;
+}
+
+void ControllerNode::tick() {
+  const auto started = std::chrono::steady_clock::now();
+  const std::int64_t now_ns = node_.nowNs();
+  const double dt_s = last_tick_ns_ > 0 ? seconds(now_ns - last_tick_ns_) : 1.0 / p_.rate_hz;
+  last_tick_ns_ = now_ns;
+  ++cycles_;
+
+  const bool odom_fresh = have_odom_ && seconds(now_ns - odom_ns_) <= p_.odom_timeout_s;
+  if (!have_path_) ++zero_no_path_;
+  if (have_path_ && !odom_fresh) ++zero_stale_odom_;
+  if (have_path_ && odom_fresh) {
+    last_ = controller_->update(dt_s);
+  } else {
+    last_ = control::ControlOutput{};
+    last_.status = have_path_ ? control::ControlStatus::kNoState : control::ControlStatus::kNoPath;
+    last_.min_clearance_m = kInf;
+    if (have_path_ && !halted_) {
+      // The limiter must start from rest when odometry comes back: reset, keep the path.
+      controller_->reset();
+      controller_->setPath(path_);
+    }
+  }
+  halted_ = !(have_path_ && odom_fresh);
+
+  // The monitor sees the points where the robot is now.
+  const geometry::Pose2 inv = pose_.inverse();
+  points_body_.clear();
+  for (const auto& q : points_odom_) {
+    const geometry::Pose2 b = inv * geometry::Pose2{q.x(), q.y(), 0.0};
+    points_body_.emplace_back(b.x, b.y);
+  }
+  const double age_s = have_points_ ? seconds(now_ns - points_stamp_ns_) : kInf;
+  last_monitor_ = monitor_.check(last_.twist, points_body_, age_s);
+  if (last_monitor_.state == control::MonitorState::kStop && have_path_ && odom_fresh)
+    ++stopped_by_monitor_;
+  if (last_monitor_.state == control::MonitorState::kSlow) ++slowed_by_monitor_;
+  geometry::Twist2 cmd = last_monitor_.twist;
+  if (!have_path_ || !odom_fresh) cmd = {};
+  cmd_pub_->publish(toMsg(cmd));
+  last_monitor_.twist = cmd;
+
+  toMsg(last_, last_monitor_, have_path_, age_s, now_ns, strings_, status_msg_);
+  status_pub_->publish(status_msg_);
+  last_cycle_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  max_cycle_ms_ = std::max(max_cycle_ms_, last_cycle_ms_);
+}
+
+void ControllerNode::reportInput(DiagnosticStatusBuilder& s, Input& in, const char* what) {
+  s.add("rate_hz", static_cast<double>(in.period) / p_.diagnostics_period_s);
+  in.period = 0;
+  s.add("received", in.received);
+  s.add("rejected", in.rejected.count);
+  if (!in.rejected.detail.empty()) s.add("last_rejected", in.rejected.detail);
+  if (in.received == 0)
+    s.summary(DiagnosticLevel::Stale, std::string("no ") + what + " yet");
+  else if (in.rejected.recent(node_.nowNs(), kRecentS))
+    s.summary(DiagnosticLevel::Warn, in.rejected.detail);
+  else
+    s.summary(DiagnosticLevel::Ok, std::string(what) + " received");
+}
+
+void ControllerNode::reportLoop(DiagnosticStatusBuilder& s) {
+  s.add("algorithm", strings_.algorithm);
+  s.add("cycles", cycles_);
+  s.add("status", std::string(control::toString(last_.status)));
+  s.add("monitor", std::string(control::toString(last_monitor_.state)));
+  s.add("monitor_reason", std::string(control::toString(last_monitor_.reason)));
+  s.add("stopped_by_monitor", stopped_by_monitor_);
+  s.add("slowed_by_monitor", slowed_by_monitor_);
+  s.add("zero_no_path", zero_no_path_);
+  s.add("zero_stale_odometry", zero_stale_odom_);
+  s.add("last_cycle_ms", last_cycle_ms_);
+  s.add("max_cycle_ms", max_cycle_ms_);
+  if (last_monitor_.state == control::MonitorState::kStop && have_path_)
+    s.summary(DiagnosticLevel::Warn,
+              "stopped by the monitor: " + std::string(control::toString(last_monitor_.reason)));
+  else
+    s.summary(DiagnosticLevel::Ok, std::string(control::toString(last_.status)));
+}
+
+}  // namespace amr::controller_node

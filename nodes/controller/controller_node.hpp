@@ -1,0 +1,119 @@
+// amr_controller (docs/control.md, The amr_controller node): a thin shell around
+// control::makeController and control::CollisionMonitor:
+//  - inputs: /plan (nav_msgs/Path in map, transformed once into odom through tf at the latest
+//    time when it arrives; an empty one stops the controller), /scan_points (tf_ros::CloudIntake
+//    into odom), /tracked_obstacles (odom), /odometry/filtered (pose in odom, body twist);
+//  - a timer at rate_hz runs update(dt) with the measured dt on the node clock, then the
+//    collision monitor on the command and the latest points (in base_footprint now), and
+//    publishes /cmd_vel (zero without a plan, with stale odometry or stale points) and
+//    controller/status;
+//  - /diagnostics: per input its rate and what was refused, and the control loop.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "amr/control/collision_monitor.hpp"
+#include "amr/control/factory.hpp"
+#include "amr/msg/types.hpp"
+#include "amr/runtime/diagnostics.hpp"
+#include "amr/runtime/node.hpp"
+#include "amr/tf/transform_buffer.hpp"
+#include "amr/tf_ros/cloud_intake.hpp"
+#include "amr/tf_ros/transform_listener.hpp"
+#include "conversions.hpp"
+
+namespace amr::controller_node {
+
+class ControllerNode {
+ public:
+  struct Params {
+    std::string odom_frame = "odom";  // the controller works in it
+    std::string robot_base_frame = "base_footprint";
+    double rate_hz = 20.0;
+    double odom_timeout_s = 0.5;  // older /odometry/filtered: zero command
+    control::ControllerConfig controller;
+    control::CollisionMonitorParams monitor;
+    std::string points_topic = "scan_points";
+    std::int32_t filter_queue_size = 10;
+    double filter_timeout_s = 0.3;
+    double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
+
+    std::vector<std::string> validate() const;
+  };
+
+  static void declareParams(params::Registry& r, Params& p);
+  ControllerNode(Node& node, const Params& p);
+
+ private:
+  // Messages per diagnostics period, for the rates.
+  struct Input {
+    std::uint64_t received = 0;
+    std::uint64_t period = 0;
+    std::int64_t last_ns = 0;  // node clock
+    InputProblem rejected;
+  };
+
+  void onPlan(const msg::Path& m);
+  void onCloud(const tf_ros::CloudInFrame& in);
+  void onTracks(const msg::TrackedObstacleArray& m);
+  void onOdom(const msg::Odometry& m);
+  void onTimeJump();
+  void tick();
+  void reportInput(DiagnosticStatusBuilder& s, Input& in, const char* what);
+  void reportLoop(DiagnosticStatusBuilder& s);
+
+  Node& node_;
+  Params p_;
+  tf::TransformBuffer buffer_;
+  tf_ros::TransformListener listener_;
+  std::unique_ptr<control::Controller> controller_;
+  control::CollisionMonitor monitor_;
+
+  PathInput path_in_;                  // reused
+  std::vector<geometry::Pose2> path_;  // in odom
+  bool have_path_ = false;
+  std::vector<Eigen::Vector2d> points_odom_;
+  std::int64_t points_stamp_ns_ = 0;
+  bool have_points_ = false;
+  std::vector<Eigen::Vector2d> points_body_;  // reused each cycle
+  std::vector<perception::Track> tracks_;
+  geometry::Pose2 pose_;
+  std::int64_t odom_ns_ = 0;  // node clock when the last odometry came
+  bool have_odom_ = false;
+  std::int64_t last_tick_ns_ = 0;
+  bool halted_ = true;  // the last cycle sent zero for lack of a plan or odometry
+
+  Input plan_;
+  Input clouds_in_;
+  Input tracks_in_;
+  Input odom_;
+
+  // Loop.
+  std::uint64_t cycles_ = 0;
+  std::uint64_t stopped_by_monitor_ = 0;
+  std::uint64_t slowed_by_monitor_ = 0;
+  std::uint64_t zero_no_path_ = 0;
+  std::uint64_t zero_stale_odom_ = 0;
+  control::ControlOutput last_;
+  control::MonitorResult last_monitor_;
+  double last_cycle_ms_ = 0.0;
+  double max_cycle_ms_ = 0.0;
+
+  StatusStrings strings_;
+  msg::ControllerStatus status_msg_{};
+
+  std::unique_ptr<tf_ros::CloudIntake> clouds_;
+  std::shared_ptr<dds::Subscription<msg::Path>> plan_sub_;
+  std::shared_ptr<dds::Subscription<msg::TrackedObstacleArray>> tracks_sub_;
+  std::shared_ptr<dds::Subscription<msg::Odometry>> odom_sub_;
+  std::shared_ptr<dds::Publisher<msg::Twist>> cmd_pub_;
+  std::shared_ptr<dds::Publisher<msg::ControllerStatus>> status_pub_;
+  DiagnosticsUpdater diagnostics_;
+};
+
+}  // namespace amr::controller_node

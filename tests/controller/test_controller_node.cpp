@@ -1,0 +1,329 @@
+// amr_controller as a process, fed over DDS by the test (wall clock, own domain). The test
+// publishes a static tf map -> odom (offset) -> base_footprint, /odometry/filtered at a robot it
+// integrates from /cmd_vel every 20 ms (a kinematic robot), clouds on /scan_points (in odom), and
+// a straight /plan in map ahead of the robot:
+//  - /cmd_vel drives along the path (vx > 0, vy and wz near 0, vx <= max_speed_mps), status
+//    FOLLOWING with the local goal on the path, local_goal_distance_m ahead;
+//  - a point in the stop zone in front: /cmd_vel zero, the status says the monitor stopped it
+//    (collision_ahead); the field's repulsion is off (dapf.eta_x 0), so only the monitor stops it;
+//  - no cloud for longer than monitor.max_age_s: zero, stale_data;
+//  - an empty /plan: zero, NO_PATH;
+//  - bad parameters (unknown key, algorithm:=foo): exit code 2.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "amr/dds/sequence.hpp"
+#include "amr/runtime/node.hpp"
+#include "amr/runtime/time.hpp"
+#include "amr/runtime/topics.hpp"
+#include "process.hpp"
+#include "spin.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using amr::test::ChildProcess;
+using Clock = std::chrono::steady_clock;
+using C = amr::msg::ControllerStatusConstants;
+
+std::string bin(const std::string& name) {
+  return amr::test::binDir() + "/" + name;
+}
+std::string source(const std::string& rel) {
+  return amr::test::sourceDir() + "/" + rel;
+}
+
+constexpr double kMapToOdomX = 0.5, kMapToOdomY = 0.2;  // map -> odom: a translation
+constexpr double kMaxSpeed = 0.5;                       // the node's max_speed_mps
+constexpr double kLocalGoalDistance = 1.5;              // the node's local_goal_distance_m
+constexpr double kFrontM = 0.371;                       // the footprint's front edge
+
+struct Status {
+  std::uint8_t status = 255;
+  std::string status_name, monitor_reason, algorithm;
+  std::uint8_t monitor_state = 255;
+  double local_goal_x = NAN, local_goal_y = NAN, distance_remaining_m = NAN;
+  double cmd_vx = NAN;
+};
+
+class Rig {
+ public:
+  Rig() {
+    amr::NodeOptions o;
+    o.name = amr::test::unique("controller_probe");
+    o.domain_id = amr::test::useOwnDomain();
+    o.log_level = "warn";
+    node = std::make_unique<amr::Node>(o);
+    tf_static_pub_ = node->createPublisher(amr::topics::kTfStatic);
+    odom_pub_ = node->createPublisher(amr::topics::kOdometryFiltered);
+    plan_pub_ = node->createPublisher(amr::topics::kPlan);
+    cloud_pub_ = node->createPublisher(amr::topics::kScanPoints);
+    cmd_sub_ = node->createSubscription(
+        amr::topics::kCmdVel, [this](const amr::msg::Twist& m, const amr::dds::SampleInfo&) {
+          cmd = m;
+          ++cmds;
+        });
+    status_sub_ = node->createSubscription(
+        amr::topics::kControllerStatus,
+        [this](const amr::msg::ControllerStatus& m, const amr::dds::SampleInfo&) {
+          Status s;
+          s.status = m.status;
+          s.status_name = std::string(amr::dds::view(m.status_name));
+          s.monitor_reason = std::string(amr::dds::view(m.monitor_reason));
+          s.algorithm = std::string(amr::dds::view(m.algorithm));
+          s.monitor_state = m.monitor_state;
+          s.local_goal_x = m.local_goal.x;
+          s.local_goal_y = m.local_goal.y;
+          s.distance_remaining_m = m.distance_remaining_m;
+          s.cmd_vx = m.cmd_vel.linear.x;
+          status = s;
+          ++statuses;
+        });
+  }
+
+  bool matched() const {
+    return tf_static_pub_->matchedCount() > 0 && odom_pub_->matchedCount() > 0 &&
+           plan_pub_->matchedCount() > 0 && cloud_pub_->matchedCount() > 0 &&
+           cmd_sub_->publisherCount() > 0 && status_sub_->publisherCount() > 0;
+  }
+
+  void sendStaticTf() {
+    std::array<amr::msg::TransformStamped, 2> t{};
+    t[0].header.stamp = node->now();
+    amr::dds::borrow(t[0].header.frame_id, map_);
+    amr::dds::borrow(t[0].child_frame_id, odom_);
+    t[0].transform.translation.x = kMapToOdomX;
+    t[0].transform.translation.y = kMapToOdomY;
+    t[0].transform.rotation.w = 1.0;
+    t[1].header.stamp = node->now();
+    amr::dds::borrow(t[1].header.frame_id, odom_);
+    amr::dds::borrow(t[1].child_frame_id, base_);
+    t[1].transform.rotation.w = 1.0;
+    amr::msg::TFMessage m{};
+    amr::dds::borrow(m.transforms, t.data(), t.size());
+    tf_static_pub_->publish(m);
+  }
+
+  // A straight path in map from the robot's start (odom origin) along +x, 10 m; empty: none.
+  void sendPlan(bool empty) {
+    poses_.clear();
+    if (!empty) {
+      for (int i = 0; i <= 100; ++i) {
+        amr::msg::PoseStamped p{};
+        amr::dds::borrow(p.header.frame_id, map_);
+        p.pose.position.x = kMapToOdomX + 0.1 * i;
+        p.pose.position.y = kMapToOdomY;
+        p.pose.orientation.w = 1.0;
+        poses_.push_back(p);
+      }
+    }
+    amr::msg::Path m{};
+    m.header.stamp = node->now();
+    amr::dds::borrow(m.header.frame_id, map_);
+    amr::dds::borrow(m.poses, poses_.data(), poses_.size());
+    plan_pub_->publish(m);
+  }
+
+  // Points in odom, x y z float32.
+  void sendCloud(const std::vector<std::array<float, 3>>& points) {
+    bytes_.resize(points.size() * 12);
+    if (!points.empty()) std::memcpy(bytes_.data(), points.data(), bytes_.size());
+    fields_.assign(3, amr::msg::PointField{});
+    for (std::size_t i = 0; i < 3; ++i) {
+      amr::dds::borrow(fields_[i].name, names_[i]);
+      fields_[i].offset = static_cast<std::uint32_t>(4 * i);
+      fields_[i].datatype = amr::msg::PointFieldConstants::FLOAT32;
+      fields_[i].count = 1;
+    }
+    amr::msg::PointCloud2 m{};
+    m.header.stamp = node->now();
+    amr::dds::borrow(m.header.frame_id, odom_);
+    m.height = 1;
+    m.width = static_cast<std::uint32_t>(points.size());
+    amr::dds::borrow(m.fields, fields_.data(), fields_.size());
+    m.point_step = 12;
+    m.row_step = static_cast<std::uint32_t>(bytes_.size());
+    amr::dds::borrow(m.data, bytes_);
+    m.is_dense = true;
+    cloud_pub_->publish(m);
+  }
+
+  // One 20 ms step of the kinematic robot under the last /cmd_vel, then its odometry; a cloud
+  // (the obstacle point, if any, `ahead_m` in front of the robot's centre, and a point 4 m
+  // behind it) every 100 ms while clouds are on.
+  void step() {
+    const double dt = 0.02;
+    const double vx = cmd.linear.x, vy = cmd.linear.y, wz = cmd.angular.z;
+    x += dt * (std::cos(yaw) * vx - std::sin(yaw) * vy);
+    y += dt * (std::sin(yaw) * vx + std::cos(yaw) * vy);
+    yaw += dt * wz;
+    amr::msg::Odometry o{};
+    o.header.stamp = node->now();
+    amr::dds::borrow(o.header.frame_id, odom_);
+    amr::dds::borrow(o.child_frame_id, base_);
+    o.pose.pose.position.x = x;
+    o.pose.pose.position.y = y;
+    o.pose.pose.orientation.z = std::sin(yaw / 2.0);
+    o.pose.pose.orientation.w = std::cos(yaw / 2.0);
+    o.twist.twist = cmd;
+    odom_pub_->publish(o);
+    if (clouds_on && ++step_count_ % 5 == 0) {
+      std::vector<std::array<float, 3>> pts{
+          {static_cast<float>(x - 4.0), static_cast<float>(y), 0.2F}};
+      if (ahead_m > 0.0)
+        pts.push_back({static_cast<float>(x + ahead_m), static_cast<float>(y), 0.2F});
+      sendCloud(pts);
+    }
+    const auto end = Clock::now() + 20ms;
+    while (Clock::now() < end)
+      node->spinOnce(5ms);
+  }
+
+  bool runUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+    const auto end = Clock::now() + timeout;
+    while (Clock::now() < end) {
+      step();
+      if (done()) return true;
+    }
+    return false;
+  }
+  void runFor(std::chrono::milliseconds d) {
+    runUntil([] { return false; }, d);
+  }
+
+  std::unique_ptr<amr::Node> node;
+  amr::msg::Twist cmd{};
+  std::uint64_t cmds = 0;
+  Status status;
+  std::uint64_t statuses = 0;
+  double x = 0.0, y = 0.0, yaw = 0.0;  // the robot in odom
+  bool clouds_on = true;
+  double ahead_m = 0.0;  // the obstacle point in front of the centre; 0: none
+
+ private:
+  std::string map_ = "map", odom_ = "odom", base_ = "base_footprint";
+  std::string names_[3] = {"x", "y", "z"};
+  std::vector<amr::msg::PoseStamped> poses_;
+  std::vector<amr::msg::PointField> fields_;
+  std::vector<std::uint8_t> bytes_;
+  std::uint64_t step_count_ = 0;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::TFMessage>> tf_static_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::Odometry>> odom_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::Path>> plan_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
+  std::shared_ptr<amr::dds::Subscription<amr::msg::Twist>> cmd_sub_;
+  std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerStatus>> status_sub_;
+};
+
+bool isZero(const amr::msg::Twist& t) {
+  return t.linear.x == 0.0 && t.linear.y == 0.0 && t.angular.z == 0.0;
+}
+
+TEST(ControllerNode, FollowsThePlanMonitorStopsStaleCloudsAndEmptyPlanGiveZero) {
+  Rig rig;
+  // The field's repulsion off: the controller drives into the point, only the monitor stops it.
+  ChildProcess node(bin("amr_controller"),
+                    {"--name", "controller", "--params-file",
+                     source("config/params/controller.yaml"), "--param", "dapf.eta_x:=0.0"});
+  ASSERT_TRUE(amr::test::spinUntil(
+      *rig.node, [&] { return rig.matched(); }, 20s))
+      << node.output();
+  rig.sendStaticTf();
+  rig.runFor(300ms);
+
+  // Before any plan: zero, NO_PATH.
+  ASSERT_GT(rig.statuses, 0U) << node.output();
+  EXPECT_EQ(rig.status.status, C::NO_PATH);
+  EXPECT_EQ(rig.status.algorithm, "dapf");
+  EXPECT_TRUE(isZero(rig.cmd));
+
+  // A straight plan ahead: the robot follows it.
+  rig.sendPlan(false);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.3; }, 5s))
+      << "vx " << rig.cmd.linear.x << " status " << rig.status.status_name << "\n"
+      << node.output();
+  rig.runFor(500ms);
+  EXPECT_EQ(rig.status.status, C::FOLLOWING) << rig.status.status_name;
+  EXPECT_EQ(rig.status.status_name, "following");
+  EXPECT_EQ(rig.status.monitor_state, C::MONITOR_PASS) << rig.status.monitor_reason;
+  EXPECT_GT(rig.cmd.linear.x, 0.3);
+  EXPECT_LE(rig.cmd.linear.x, kMaxSpeed + 1e-9);
+  EXPECT_LT(std::abs(rig.cmd.linear.y), 0.02);
+  EXPECT_LT(std::abs(rig.cmd.angular.z), 0.02);
+  EXPECT_LT(std::abs(rig.y), 0.02) << "stays on the path (y 0 in odom)";
+  // The local goal: on the path (odom y 0, the plan moved by map -> odom), 1.5 m ahead.
+  EXPECT_NEAR(rig.status.local_goal_y, 0.0, 0.02);
+  EXPECT_NEAR(rig.status.local_goal_x, rig.x + kLocalGoalDistance, 0.1) << "robot at " << rig.x;
+  EXPECT_NEAR(rig.status.distance_remaining_m, 10.0 - rig.x, 0.1);
+
+  // A point in the stop zone right in front (0.03 m beyond the front edge; stop margin 0.05).
+  rig.ahead_m = kFrontM + 0.03;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_state == C::MONITOR_STOP; }, 2s))
+      << node.output();
+  rig.runFor(300ms);
+  EXPECT_TRUE(isZero(rig.cmd)) << rig.cmd.linear.x;
+  EXPECT_EQ(rig.status.monitor_state, C::MONITOR_STOP);
+  EXPECT_EQ(rig.status.monitor_reason, "collision_ahead");
+  EXPECT_EQ(rig.status.cmd_vx, 0.0);
+  EXPECT_EQ(rig.status.status, C::FOLLOWING) << "the controller still wants to go";
+
+  // The point gone: moving again.
+  rig.ahead_m = 0.0;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.1; }, 3s)) << node.output();
+
+  // No cloud for longer than max_age_s (0.5 s): zero, stale data.
+  rig.clouds_on = false;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_reason == "stale_data"; }, 2s))
+      << node.output();
+  rig.runFor(200ms);
+  EXPECT_TRUE(isZero(rig.cmd));
+  EXPECT_EQ(rig.status.monitor_state, C::MONITOR_STOP);
+  rig.clouds_on = true;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.1; }, 3s)) << node.output();
+
+  // An empty plan: the controller is off.
+  rig.sendPlan(true);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.status == C::NO_PATH; }, 2s)) << node.output();
+  rig.runFor(200ms);
+  EXPECT_TRUE(isZero(rig.cmd));
+  EXPECT_EQ(rig.status.status_name, "no_path");
+  EXPECT_EQ(rig.status.distance_remaining_m, -1.0);
+  ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
+}
+
+TEST(ControllerNode, BadParametersExitTwo) {
+  amr::test::useOwnDomain();
+  {
+    ChildProcess node(bin("amr_controller"), {"--param", "no_such_key:=1"});
+    const auto code = node.wait(20s);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2) << node.output();
+    EXPECT_NE(node.output().find("no_such_key"), std::string::npos) << node.output();
+  }
+  {
+    ChildProcess node(bin("amr_controller"), {"--param", "algorithm:=foo"});
+    const auto code = node.wait(20s);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2) << node.output();
+    EXPECT_NE(node.output().find("foo"), std::string::npos) << node.output();
+  }
+  {
+    // A cross-field error (validate()): the slow-down zone inside the stop zone.
+    ChildProcess node(bin("amr_controller"), {"--param", "monitor.slow_margin_m:=0.01", "--param",
+                                              "monitor.stop_margin_m:=0.1"});
+    const auto code = node.wait(20s);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2) << node.output();
+  }
+}
+
+}  // namespace
