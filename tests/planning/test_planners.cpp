@@ -1,18 +1,23 @@
 // One typed suite on both planners (D* Lite and A*): path costs equal a brute-force Dijkstra on
 // 1000 random grids, paths are 8-connected moves that never cut a corner, statuses for
 // unreachable and invalid starts and goals. Then D* Lite alone: after random cell changes with
-// the start moving along the path, its repaired path costs what a fresh A* finds.
+// the start moving along the path, its repaired path costs what a fresh A* finds. Last, the
+// radix heap of the first searches against a sorted reference.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <memory>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 #include <vector>
 
 #include "amr/planning/astar.hpp"
 #include "amr/planning/dstar_lite.hpp"
 #include "amr/planning/planner.hpp"
+#include "amr/planning/radix_heap.hpp"
 #include "planning_test_util.hpp"
 
 namespace cm = amr::costmap;
@@ -334,6 +339,84 @@ TEST(DStarLite, RepairsEqualFreshAStarAfterRandomChanges) {
   }
   EXPECT_EQ(compared, 300 * 15);
   EXPECT_GT(ok, 2000);
+}
+
+// The radix heap against a sorted reference: random pushes at or above the last popped key
+// (A*'s pattern: a few at once, often equal keys, and duplicates of one cell) interleaved with
+// pops; pops come in nondecreasing order, each the smallest key queued, and every pushed entry
+// (duplicates too) pops exactly once. A key below the last popped one is raised to it, and keys
+// pushed equal to the last popped one pop last in, first out.
+TEST(PlanningRadixHeap, PopsInNondecreasingOrderWithMonotonePushes) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> step(0.0F, 3.0F);
+  std::uniform_int_distribution<int> count(0, 2);  // a queue of a few dozen
+  std::uniform_int_distribution<pl::CellIndex> cell(0, 50);
+  std::bernoulli_distribution equal(0.3);
+  pl::RadixHeap heap;
+  for (int round = 0; round < 20; ++round) {
+    heap.clear();
+    // (key, push order, cell): the reference pops the smallest key, the latest pushed first.
+    std::vector<std::tuple<float, int, pl::CellIndex>> reference;
+    int order = 0;
+    float last = 0.0F;
+    std::size_t popped = 0;
+    heap.push(7, 0.0F);
+    reference.emplace_back(0.0F, order++, 7);
+    while (!heap.empty()) {
+      ASSERT_EQ(heap.size(), reference.size());
+      const float min_key = std::get<0>(*std::min_element(
+          reference.begin(), reference.end(),
+          [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); }));
+      const pl::RadixHeap::Entry top = heap.top();
+      const float key = std::bit_cast<float>(top.key);
+      ASSERT_GE(key, last);
+      ASSERT_EQ(key, min_key);
+      // Among equal keys, the one pushed last.
+      const auto best =
+          std::max_element(reference.begin(), reference.end(), [&](const auto& a, const auto& b) {
+            return (std::get<0>(a) == key && std::get<2>(a) == top.cell ? std::get<1>(a) : -1) <
+                   (std::get<0>(b) == key && std::get<2>(b) == top.cell ? std::get<1>(b) : -1);
+          });
+      ASSERT_EQ(std::get<0>(*best), key);
+      ASSERT_EQ(std::get<2>(*best), top.cell);
+      heap.pop();
+      reference.erase(best);
+      ++popped;
+      last = key;
+      EXPECT_EQ(heap.lastKey(), last);
+      if (popped > 3000) continue;  // drain
+      const int n = std::max(count(rng), heap.empty() ? 1 : 0);
+      for (int i = 0; i < n; ++i) {
+        const float k = equal(rng) ? last : last + step(rng);
+        const pl::CellIndex c = cell(rng);  // often a cell already queued: a duplicate
+        heap.push(c, k);
+        reference.emplace_back(k, order++, c);
+      }
+    }
+    EXPECT_TRUE(reference.empty());
+    EXPECT_GT(popped, 3000U);
+  }
+  // Below the last popped key: raised to it, and pops before the larger keys.
+  heap.clear();
+  heap.push(1, 5.0F);
+  heap.push(2, 9.0F);
+  EXPECT_EQ(heap.top().cell, 1U);
+  heap.pop();
+  heap.push(3, 4.5F);
+  EXPECT_EQ(heap.top().cell, 3U);
+  EXPECT_EQ(std::bit_cast<float>(heap.top().key), 5.0F);
+  heap.pop();
+  EXPECT_EQ(heap.top().cell, 2U);
+  heap.pop();
+  EXPECT_TRUE(heap.empty());
+  heap.push(4, 2.0F);
+  heap.pop();
+  for (const pl::CellIndex c : {5U, 6U, 7U})
+    heap.push(c, 2.0F);
+  for (const pl::CellIndex c : {7U, 6U, 5U}) {
+    EXPECT_EQ(heap.top().cell, c);
+    heap.pop();
+  }
 }
 
 }  // namespace

@@ -1,13 +1,12 @@
 #include "amr/planning/astar.hpp"
 
 #include <algorithm>
-#include <array>
 #include <limits>
 
 namespace amr::planning {
 
 AStar::AStar(const costmap::Costmap& costmap, const PlannerParams& params)
-    : graph_(costmap, params), nodes_(graph_.vertexCount()), open_(graph_.vertexCount()) {}
+    : graph_(costmap, params), nodes_(graph_.vertexCount()) {}
 
 std::size_t AStar::memoryBytes() const {
   return nodes_.capacity() * sizeof(Node) + graph_.memoryBytes() + open_.memoryBytes();
@@ -53,23 +52,19 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
   open_.clear();
   nodes[s].g = 0.0F;
   nodes[s].tag = open_tag;
-  {
-    const float h = GridGraph::heuristic(graph_.px(s), graph_.py(s), gx, gy);
-    open_.push(s, Key{h, h});
-  }
+  open_.push(s, GridGraph::heuristic(graph_.px(s), graph_.py(s), gx, gy));
   bool found = false;
   while (!open_.empty()) {
     const CellIndex u = open_.top().cell;
+    open_.pop();
     Node& nu = nodes[u];
+    if (nu.tag >= closed_tag) continue;  // a stale duplicate (g fell after it was pushed)
     nu.tag |= 8U;
     ++out.expansions;
     if (u == t) {
       found = true;
       break;
     }
-    // u stays on top while its successors are found: the smallest of them replaces it.
-    std::array<IndexedHeap::Entry, 8> pushed;
-    int pushed_count = 0;
     const auto ux = static_cast<std::int64_t>(graph_.px(u));
     const auto uy = static_cast<std::int64_t>(graph_.py(u));
     const float gu = nu.g;
@@ -89,18 +84,13 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
       Node& n = nodes[v];
       if (n.tag >= closed_tag) return;
       const float gv = gu + step_cost;
-      const bool queued = n.tag >= open_tag;
-      if (queued && !(gv < n.g)) return;
+      if (n.tag >= open_tag && !(gv < n.g)) return;
       n.g = gv;
       n.tag = open_tag | static_cast<std::uint32_t>(d);
-      const float h = GridGraph::heuristic(static_cast<std::uint32_t>(ux + kDirX[d]),
-                                           static_cast<std::uint32_t>(uy + kDirY[d]), gx, gy);
-      // Already queued: a second entry, with a smaller key (the same h), pops first.
-      if (queued) {
-        open_.update(v, Key{gv + h, h});
-      } else {
-        pushed[pushed_count++] = {Key{gv + h, h}, v};
-      }
+      // Already queued: the new entry has the smaller key and pops first; the old one is
+      // skipped when it pops (the vertex is closed by then).
+      open_.push(v, gv + GridGraph::heuristic(static_cast<std::uint32_t>(ux + kDirX[d]),
+                                              static_cast<std::uint32_t>(uy + kDirY[d]), gx, gy));
     };
     if (oe) relax(0, fe);
     if (ow) relax(1, fw);
@@ -110,27 +100,6 @@ PlanResult AStar::plan(const grid::Cell& start, const grid::Cell& goal) {
     if (ow && os && f[-stride - 1] != kInfinity) relax(5, kSqrt2 * f[-stride - 1]);
     if (oe && os && f[1 - stride] != kInfinity) relax(6, kSqrt2 * f[1 - stride]);
     if (ow && on && f[stride - 1] != kInfinity) relax(7, kSqrt2 * f[stride - 1]);
-    if (pushed_count == 0) {
-      if (open_.top().cell == u) {
-        open_.pop();
-      } else {
-        open_.remove(u);
-      }
-      continue;
-    }
-    int best = 0;
-    for (int i = 1; i < pushed_count; ++i) {
-      if (pushed[i].key < pushed[best].key) best = i;
-    }
-    if (open_.top().cell == u) {
-      open_.replaceTop(pushed[best].cell, pushed[best].key);
-    } else {
-      open_.remove(u);
-      open_.push(pushed[best].cell, pushed[best].key);
-    }
-    for (int i = 0; i < pushed_count; ++i) {
-      if (i != best) open_.push(pushed[i].cell, pushed[i].key);
-    }
   }
   if (!found) {
     out.status = PlanStatus::kNoPath;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <limits>
 
 namespace amr::planning {
@@ -20,7 +21,7 @@ DStarLite::DStarLite(const costmap::Costmap& costmap, const PlannerParams& param
 
 std::size_t DStarLite::memoryBytes() const {
   return nodes_.capacity() * sizeof(Node) + graph_.memoryBytes() + open_.memoryBytes() +
-         pending_.capacity() * sizeof(grid::Cell);
+         first_.memoryBytes() + pending_.capacity() * sizeof(grid::Cell);
 }
 
 Key DStarLite::calculateKey(CellIndex u, std::uint32_t x, std::uint32_t y) const {
@@ -191,27 +192,29 @@ std::size_t DStarLite::initialSearch() {
   Node* nodes = nodes_.data();
   const float* factors = graph_.factorData();
   const std::int64_t stride = graph_.stride();
-  const auto keyOf = [&](float rhs, std::uint32_t x, std::uint32_t y) {
-    const float h = GridGraph::heuristic(start_x_, start_y_, x, y);
-    return Key{rhs + h + km_, h};
-  };
   open_.clear();
-  open_.push(goal_, keyOf(0.0F, graph_.px(goal_), graph_.py(goal_)));
-  while (!open_.empty()) {
-    const CellIndex u = open_.top().cell;
+  first_.clear();
+  first_.push(goal_,
+              GridGraph::heuristic(start_x_, start_y_, graph_.px(goal_), graph_.py(goal_)) + km_);
+  while (!first_.empty()) {
+    const RadixHeap::Entry top = first_.top();
+    const CellIndex u = top.cell;
+    Node& nu = nodes[u];
+    // Queued = inconsistent (rhs < g = inf): the entries of an expanded vertex are stale.
+    if (!(nu.rhs < nu.g)) {
+      first_.pop();
+      continue;
+    }
     // The stop test of computeShortestPath; the start is never underconsistent here.
     const float k_start = std::min(nodes[start_].g, nodes[start_].rhs) + km_;
     const float k_stop =
         k_start == kInfinity ? kInfinity : k_start * (1.0F + kKeySlack) + kKeySlack;
-    if (!(open_.top().key.k1 <= k_stop)) break;
+    if (!(std::bit_cast<float>(top.key) <= k_stop)) break;
+    first_.pop();
     ++expansions;
-    Node& nu = nodes[u];
     nu.g = nu.rhs;
     const float factor_u = factors[u];
-    if (factor_u == kInfinity) {
-      open_.pop();
-      continue;
-    }
+    if (factor_u == kInfinity) continue;
     const auto ux = static_cast<std::int64_t>(graph_.px(u));
     const auto uy = static_cast<std::int64_t>(graph_.py(u));
     const float* f = factors + u;
@@ -219,23 +222,19 @@ std::size_t DStarLite::initialSearch() {
     const bool ow = f[-1] != kInfinity;
     const bool on = f[stride] != kInfinity;
     const bool os = f[-stride] != kInfinity;
-    std::array<IndexedHeap::Entry, 8> pushed;
-    int pushed_count = 0;
     const auto relax = [&](int d, float candidate) {
       const std::int64_t off = graph_.offset(d);
       const CellIndex s = u + static_cast<CellIndex>(off);
       if (s == goal_ || (f[off] == kInfinity && s != start_)) return;
       Node& n = nodes[s];
       if (!(candidate < n.rhs)) return;
-      const bool queued = n.rhs < n.g;  // in the queue = inconsistent; rhs only falls here
       n.rhs = candidate;
-      const Key k = keyOf(candidate, static_cast<std::uint32_t>(ux + kDirX[d]),
-                          static_cast<std::uint32_t>(uy + kDirY[d]));
-      if (queued) {
-        open_.update(s, k);
-      } else {
-        pushed[pushed_count++] = {k, s};
-      }
+      // Already queued: the new entry has the smaller key and pops first.
+      first_.push(
+          s, candidate +
+                 GridGraph::heuristic(start_x_, start_y_, static_cast<std::uint32_t>(ux + kDirX[d]),
+                                      static_cast<std::uint32_t>(uy + kDirY[d])) +
+                 km_);
     };
     const float straight = factor_u + nu.g;
     const float diagonal = kSqrt2 * factor_u + nu.g;
@@ -247,31 +246,17 @@ std::size_t DStarLite::initialSearch() {
     if (ow && os) relax(5, diagonal);
     if (oe && os) relax(6, diagonal);
     if (ow && on) relax(7, diagonal);
-    const bool u_on_top = open_.top().cell == u;  // unless rounding put a predecessor above u
-    if (pushed_count == 0) {
-      if (u_on_top) {
-        open_.pop();
-      } else {
-        open_.remove(u);
-      }
-      continue;
-    }
-    int best = 0;
-    for (int i = 1; i < pushed_count; ++i) {
-      if (pushed[i].key < pushed[best].key) best = i;
-    }
-    if (u_on_top) {
-      open_.replaceTop(pushed[best].cell, pushed[best].key);
-    } else {
-      open_.remove(u);
-      open_.push(pushed[best].cell, pushed[best].key);
-    }
-    for (int i = 0; i < pushed_count; ++i) {
-      if (i != best) open_.push(pushed[i].cell, pushed[i].key);
-    }
   }
-  // The vertices still queued (rhs < g = inf) get their D* Lite keys [rhs + h + k_m, rhs].
-  open_.rekey([&](CellIndex v) { return calculateKey(v, graph_.px(v), graph_.py(v)); });
+  // The vertices still queued (rhs < g = inf), once each, into the indexed heap with their
+  // D* Lite keys [rhs + h + k_m, rhs].
+  first_.forEach([&](const RadixHeap::Entry& e) {
+    const Node& n = nodes[e.cell];
+    if (n.rhs < n.g && !open_.contains(e.cell)) {
+      open_.appendUnordered(e.cell, calculateKey(e.cell, graph_.px(e.cell), graph_.py(e.cell)));
+    }
+  });
+  open_.heapify();
+  first_.clear();
   return expansions;
 }
 

@@ -2,13 +2,14 @@
 
 // A* on the shared graph and cost model: the baseline and the cross-check of D* Lite. One flat
 // array of nodes (g and a tag: search number, closed bit, parent direction; the search number
-// replaces clearing the array) and the indexed heap with keys [g + h, h] (ties go to the vertex
-// nearer the goal, whose new entry then mostly replaces the expanded top without a sift). Every
+// replaces clearing the array) and a radix heap on f = g + h (f never falls: the heuristic is
+// consistent), O(1) amortized per operation; a lower g pushes a duplicate, a closed vertex's
+// entries are skipped when they pop. Equal f pop last in, first out (the deepest first). Every
 // plan() re-reads the costmap (a search from scratch), so updateCells has nothing to do;
 // replan() is a new search to the last goal.
 
-#include "amr/planning/indexed_heap.hpp"
 #include "amr/planning/planner.hpp"
+#include "amr/planning/radix_heap.hpp"
 
 namespace amr::planning {
 
@@ -31,7 +32,7 @@ class AStar final : public Planner {
 
   GridGraph graph_;
   std::vector<Node> nodes_;
-  IndexedHeap open_;
+  RadixHeap open_;
   std::uint32_t search_ = 0;
   bool has_goal_ = false;
   grid::Cell goal_;

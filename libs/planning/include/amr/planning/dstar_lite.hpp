@@ -13,6 +13,7 @@
 
 #include "amr/planning/indexed_heap.hpp"
 #include "amr/planning/planner.hpp"
+#include "amr/planning/radix_heap.hpp"
 
 namespace amr::planning {
 
@@ -40,10 +41,10 @@ class DStarLite final : public Planner {
   }
   std::size_t computeShortestPath();
   // The first ComputeShortestPath after plan(): no vertex is underconsistent, so it is an A*
-  // backward from the goal (keys never stale) with keys [rhs + h + k_m, h]: ties go to the
-  // vertex nearer the start, whose new entry then mostly replaces the top without a sift. It
-  // leaves the state the general loop leaves (the same stop test; g, rhs and queue members),
-  // the queued vertices rekeyed to D* Lite's [min(g, rhs) + h + k_m, min(g, rhs)] at the end.
+  // backward from the goal on a radix heap (first_) with keys rhs + h + k_m, which never fall
+  // (a lower rhs pushes a duplicate; an expanded vertex's entries are skipped). It leaves the
+  // state the general loop leaves (the same stop test; g, rhs and queue members): the
+  // vertices still queued go into the indexed heap with D* Lite's keys at the end.
   std::size_t initialSearch();
   PlanResult extractPath(std::size_t expansions) const;
 
@@ -55,6 +56,7 @@ class DStarLite final : public Planner {
   GridGraph graph_;
   std::vector<Node> nodes_;
   IndexedHeap open_;
+  RadixHeap first_;                  // the first search only (empty otherwise)
   bool fresh_ = false;               // plan() done, its first search not yet
   std::vector<grid::Cell> pending_;  // changed cells not yet applied
   CellIndex start_ = kNoCell;

@@ -92,6 +92,16 @@ class IndexedHeap {
   void rekey(KeyOf key_of) {
     for (Entry& e : heap_)
       e.key = key_of(e.cell);
+    heapify();
+  }
+  /// Adds a cell not in the heap without restoring the order: heapify() must follow before
+  /// any other operation (bulk loading, O(1) each).
+  void appendUnordered(CellIndex cell, const Key& key) {
+    handle(cell) = static_cast<std::uint32_t>(heap_.size());
+    heap_.push_back({key, cell});
+  }
+  /// Restores the heap order (Floyd, O(n)).
+  void heapify() {
     const auto n = static_cast<std::uint32_t>(heap_.size());
     for (std::uint32_t h = n / 2; h-- > 0;)
       siftDown(h);
