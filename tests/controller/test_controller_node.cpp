@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -55,6 +56,16 @@ struct Status {
   double cmd_vx = NAN;
 };
 
+struct Diag {
+  std::uint8_t level = 0;
+  std::string message;
+  std::map<std::string, std::string> values;
+  double number(const std::string& key) const {
+    const auto it = values.find(key);
+    return it == values.end() ? NAN : std::stod(it->second);
+  }
+};
+
 class Rig {
  public:
   Rig() {
@@ -88,6 +99,21 @@ class Rig {
           status = s;
           ++statuses;
         });
+    diag_sub_ = node->createSubscription(
+        amr::topics::kDiagnostics,
+        [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
+          const std::string prefix = "controller: ";
+          for (const auto& st : amr::dds::view(a.status)) {
+            const std::string name(amr::dds::view(st.name));
+            if (name.rfind(prefix, 0) != 0) continue;
+            Diag d;
+            d.level = st.level;
+            d.message = std::string(amr::dds::view(st.message));
+            for (const auto& kv : amr::dds::view(st.values))
+              d.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
+            diags[name.substr(prefix.size())] = d;
+          }
+        });
   }
 
   bool matched() const {
@@ -113,13 +139,15 @@ class Rig {
     tf_static_pub_->publish(m);
   }
 
-  // A straight path in map from the robot's start (odom origin) along +x, 10 m; empty: none.
-  void sendPlan(bool empty) {
+  // A straight path in `frame` (map) from the robot's start (odom origin) along +x, 10 m;
+  // empty: none.
+  void sendPlan(bool empty, const std::string& frame = "map") {
+    plan_frame_ = frame;
     poses_.clear();
     if (!empty) {
       for (int i = 0; i <= 100; ++i) {
         amr::msg::PoseStamped p{};
-        amr::dds::borrow(p.header.frame_id, map_);
+        amr::dds::borrow(p.header.frame_id, plan_frame_);
         p.pose.position.x = kMapToOdomX + 0.1 * i;
         p.pose.position.y = kMapToOdomY;
         p.pose.orientation.w = 1.0;
@@ -128,7 +156,7 @@ class Rig {
     }
     amr::msg::Path m{};
     m.header.stamp = node->now();
-    amr::dds::borrow(m.header.frame_id, map_);
+    amr::dds::borrow(m.header.frame_id, plan_frame_);
     amr::dds::borrow(m.poses, poses_.data(), poses_.size());
     plan_pub_->publish(m);
   }
@@ -205,12 +233,13 @@ class Rig {
   std::uint64_t cmds = 0;
   Status status;
   std::uint64_t statuses = 0;
+  std::map<std::string, Diag> diags;
   double x = 0.0, y = 0.0, yaw = 0.0;  // the robot in odom
   bool clouds_on = true;
   double ahead_m = 0.0;  // the obstacle point in front of the centre; 0: none
 
  private:
-  std::string map_ = "map", odom_ = "odom", base_ = "base_footprint";
+  std::string map_ = "map", odom_ = "odom", base_ = "base_footprint", plan_frame_ = "map";
   std::string names_[3] = {"x", "y", "z"};
   std::vector<amr::msg::PoseStamped> poses_;
   std::vector<amr::msg::PointField> fields_;
@@ -222,6 +251,7 @@ class Rig {
   std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::Twist>> cmd_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerStatus>> status_sub_;
+  std::shared_ptr<amr::dds::Subscription<amr::msg::DiagnosticArray>> diag_sub_;
 };
 
 bool isZero(const amr::msg::Twist& t) {
@@ -231,9 +261,10 @@ bool isZero(const amr::msg::Twist& t) {
 TEST(ControllerNode, FollowsThePlanMonitorStopsStaleCloudsAndEmptyPlanGiveZero) {
   Rig rig;
   // The field's repulsion off: the controller drives into the point, only the monitor stops it.
-  ChildProcess node(bin("amr_controller"),
-                    {"--name", "controller", "--params-file",
-                     source("config/params/controller.yaml"), "--param", "dapf.eta_x:=0.0"});
+  ChildProcess node(
+      bin("amr_controller"),
+      {"--name", "controller", "--params-file", source("config/params/controller.yaml"), "--param",
+       "dapf.eta_x:=0.0", "--param", "diagnostics_period_s:=0.5"});
   ASSERT_TRUE(amr::test::spinUntil(
       *rig.node, [&] { return rig.matched(); }, 20s))
       << node.output();
@@ -297,7 +328,41 @@ TEST(ControllerNode, FollowsThePlanMonitorStopsStaleCloudsAndEmptyPlanGiveZero) 
   EXPECT_TRUE(isZero(rig.cmd));
   EXPECT_EQ(rig.status.status_name, "no_path");
   EXPECT_EQ(rig.status.distance_remaining_m, -1.0);
+
+  // A plan in a frame tf does not know: refused, counted, the controller stays off.
+  rig.sendPlan(false, "nowhere");
+  ASSERT_TRUE(rig.runUntil([&] { return rig.diags["input /plan"].number("rejected") >= 1.0; }, 3s))
+      << node.output();
+  EXPECT_EQ(rig.diags["input /plan"].level, 1) << "WARN";
+  EXPECT_NE(rig.diags["input /plan"].values["last_rejected"].find("nowhere"), std::string::npos);
+  EXPECT_EQ(rig.status.status, C::NO_PATH);
+  EXPECT_TRUE(isZero(rig.cmd));
+  // Per input rates and the loop's counters: odometry at 50 Hz, the monitor's stops counted.
+  rig.runFor(1200ms);
+  const double odom_hz = rig.diags["input /odometry/filtered"].number("rate_hz");
+  EXPECT_GT(odom_hz, 25.0);
+  EXPECT_LT(odom_hz, 60.0);
+  EXPECT_GE(rig.diags["control"].number("stopped_by_monitor"), 5.0);
+  EXPECT_GE(rig.diags["control"].number("zero_no_path"), 5.0);
+  EXPECT_EQ(rig.diags["control"].values["algorithm"], "dapf");
   ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
+}
+
+TEST(ControllerNode, AlgorithmParameterPicksDwa) {
+  Rig rig;
+  ChildProcess node(bin("amr_controller"), {"--name", "controller", "--param", "algorithm:=dwa"});
+  ASSERT_TRUE(amr::test::spinUntil(
+      *rig.node, [&] { return rig.matched(); }, 20s))
+      << node.output();
+  rig.sendStaticTf();
+  rig.runFor(300ms);
+  rig.sendPlan(false);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.1; }, 5s))
+      << "vx " << rig.cmd.linear.x << " status " << rig.status.status_name << "\n"
+      << node.output();
+  EXPECT_EQ(rig.status.algorithm, "dwa");
+  EXPECT_EQ(rig.status.status, C::FOLLOWING) << rig.status.status_name;
+  EXPECT_LE(rig.cmd.linear.x, kMaxSpeed + 1e-9);
 }
 
 TEST(ControllerNode, BadParametersExitTwo) {
