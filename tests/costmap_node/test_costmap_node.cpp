@@ -17,6 +17,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "costmap_probe.hpp"
@@ -25,6 +26,16 @@ namespace {
 
 using namespace amr::test::costmap;
 using amr::test::ChildProcess;
+
+// A spinUntil side action: `send` at once, then at most every 200 ms.
+template <class F>
+auto every200ms(F send) {
+  return [send = std::move(send), last = Clock::now() - 1s]() mutable {
+    if (Clock::now() - last < 200ms) return;
+    last = Clock::now();
+    send();
+  };
+}
 
 std::string bin(const std::string& name) {
   return amr::test::binDir() + "/" + name;
@@ -152,12 +163,9 @@ TEST(CostmapNode, GlobalUpdateBoxCoversTheNewObstacleOnly) {
 
   // A return 1.025 m ahead of the robot: the centre of cell (50, 40).
   const std::int64_t ox = 50, oy = 40;
-  ASSERT_TRUE(probe.spinUntil([&] { return !g.updates.empty(); }, 20s,
-                              [&, last = Clock::now() - 1s]() mutable {
-                                if (Clock::now() - last < 200ms) return;
-                                last = Clock::now();
+  ASSERT_TRUE(probe.spinUntil([&] { return !g.updates.empty(); }, 20s, every200ms([&] {
                                 feed.sendCloud({{1.025F, 0.025F, 0.2F}}, "base_footprint");
-                              }))
+                              })))
       << node.output();
   const Update& u = g.updates.front();
   EXPECT_EQ(u.frame, "map");
@@ -219,11 +227,9 @@ TEST(CostmapNode, GlobalUpdateBoxCoversTheNewObstacleOnly) {
   // Still working: a second obstacle 0.5 m to the left gives a second small update.
   const std::size_t before = g.updates.size();
   ASSERT_TRUE(probe.spinUntil([&] { return g.updates.size() > before && g.at(50, 50) == 100; }, 20s,
-                              [&, last = Clock::now() - 1s]() mutable {
-                                if (Clock::now() - last < 200ms) return;
-                                last = Clock::now();
+                              every200ms([&] {
                                 feed.sendCloud({{1.025F, 0.525F, 0.2F}}, "base_footprint");
-                              }))
+                              })))
       << node.output();
   EXPECT_LT(g.updates.back().width * g.updates.back().height, kW * kH / 4);
   EXPECT_EQ(g.at(ox, oy), 100) << "the first obstacle stays";
@@ -249,12 +255,9 @@ TEST(CostmapNode, UpdatedCostmapRepublishedWholeForLateSubscribers) {
   amr::test::spinFor(*probe.node, 1200ms);
   EXPECT_EQ(g.fulls, 1U);
   ASSERT_EQ(g.at(50, 40), 0);
-  ASSERT_TRUE(probe.spinUntil([&] { return !g.updates.empty(); }, 20s,
-                              [&, last = Clock::now() - 1s]() mutable {
-                                if (Clock::now() - last < 200ms) return;
-                                last = Clock::now();
+  ASSERT_TRUE(probe.spinUntil([&] { return !g.updates.empty(); }, 20s, every200ms([&] {
                                 feed.sendCloud({{1.025F, 0.025F, 0.2F}}, "base_footprint");
-                              }))
+                              })))
       << node.output();
   // A late subscriber of the whole costmap alone sees the obstacle.
   struct Late {
@@ -302,12 +305,9 @@ TEST(CostmapNode, LocalWindowCentredOnTheRobotInOdom) {
         return g.fulls > 0 && g.width == 120 && g.height == 120 &&
                g.at(g.cellX(2.025), g.cellY(2.525)) == 100;
       },
-      20s,
-      [&, last = Clock::now() - 1s]() mutable {
-        if (Clock::now() - last < 200ms) return;
-        last = Clock::now();
+      20s, every200ms([&] {
         feed.sendCloud({{1.025F, 0.525F, 0.2F}}, "base_footprint");
-      }))
+      })))
       << node.output();
   EXPECT_EQ(g.frame, "odom");
   // Centred on the robot at odom (1.0, 2.0), on the lattice of whole cells.
@@ -333,37 +333,30 @@ TEST(CostmapNode, FreeScanBinsClearWithTheCloudOfTheirStamp) {
   const Grid& g = probe.local;
   // An object 1.025 m ahead and 0.525 m left: odom (2.025, 2.525), cell (80, 70).
   const auto marked = [&] { return g.fulls > 0 && g.width == 120 && g.at(80, 70) == 100; };
-  ASSERT_TRUE(probe.spinUntil(marked, 20s, [&, last = Clock::now() - 1s]() mutable {
-    if (Clock::now() - last < 200ms) return;
-    last = Clock::now();
-    feed.sendCloud({{1.025F, 0.525F, 0.2F}}, "base_footprint");
-  })) << node.output();
+  ASSERT_TRUE(probe.spinUntil(marked, 20s, every200ms([&] {
+                                feed.sendCloud({{1.025F, 0.525F, 0.2F}}, "base_footprint");
+                              })))
+      << node.output();
   // The object has gone; the only return is 1 m behind the robot. With a scan of another stamp
   // (its cloud 1 ms later) nothing clears the object's cell: the ray to the return points away.
   const std::string obs = "obstacle layer /scan_points";
   std::int64_t stamp = 0;
   ASSERT_TRUE(probe.spinUntil(
-      [&] { return probe.counter(obs, "clouds_without_free_space") >= 3; }, 20s,
-      [&, last = Clock::now() - 1s]() mutable {
-        if (Clock::now() - last < 200ms) return;
-        last = Clock::now();
+      [&] { return probe.counter(obs, "clouds_without_free_space") >= 3; }, 20s, every200ms([&] {
         stamp = probe.node->nowNs();
         feed.sendFreeScan(stamp, 1.0F);
         feed.sendCloud({{-1.025F, -0.025F, 0.2F}}, "base_footprint", 3, stamp + 1'000'000);
-      }))
+      })))
       << node.output();
   EXPECT_EQ(g.at(80, 70), 100) << "an unpaired scan must not clear";
   EXPECT_EQ(g.at(g.cellX(kBaseX - 1.025), g.cellY(kBaseY - 0.025)), 100);
   // The scan of the cloud's stamp: its +inf bins clear the object's cell.
   ASSERT_TRUE(
-      probe.spinUntil([&] { return g.at(80, 70) == 0; }, 20s,
-                      [&, last = Clock::now() - 1s]() mutable {
-                        if (Clock::now() - last < 200ms) return;
-                        last = Clock::now();
+      probe.spinUntil([&] { return g.at(80, 70) == 0; }, 20s, every200ms([&] {
                         stamp = probe.node->nowNs();
                         feed.sendFreeScan(stamp, 1.0F);
                         feed.sendCloud({{-1.025F, -0.025F, 0.2F}}, "base_footprint", 3, stamp);
-                      }))
+                      })))
       << node.output();
   EXPECT_EQ(g.at(g.cellX(kBaseX - 1.025), g.cellY(kBaseY - 0.025)), 100) << "the return stays";
   ASSERT_TRUE(
