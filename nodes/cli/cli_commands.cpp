@@ -45,16 +45,6 @@ void installStopHandler() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-std::unique_ptr<Node> makeCliNode() {
-  NodeOptions o;
-  o.name = "_amr_cli_" + std::to_string(::getpid());  // '_' prefix: hidden from node list
-  o.log_level = "warn";
-  if (const char* d = std::getenv("ROS_DOMAIN_ID"); d != nullptr && *d != '\0') {
-    o.domain_id = static_cast<uint32_t>(std::strtoul(d, nullptr, 10));
-  }
-  return std::make_unique<Node>(o);
-}
-
 void spinFor(Node& node, std::chrono::duration<double> d) {
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(d);
   while (!g_stop.load() && Clock::now() < end) {
@@ -139,6 +129,16 @@ Subscribed subscribeDiscovered(Node& node, const std::string& ros_topic, double 
 }
 
 }  // namespace
+
+std::unique_ptr<Node> makeCliNode() {
+  NodeOptions o;
+  o.name = "_amr_cli_" + std::to_string(::getpid());  // '_' prefix: hidden from node list
+  o.log_level = "warn";
+  if (const char* d = std::getenv("ROS_DOMAIN_ID"); d != nullptr && *d != '\0') {
+    o.domain_id = static_cast<uint32_t>(std::strtoul(d, nullptr, 10));
+  }
+  return std::make_unique<Node>(o);
+}
 
 int runLaunch(const std::string& file, const std::filesystem::path& exe_dir, double grace_s) {
   // The launcher's signalfd needs these blocked in every thread.

@@ -2,9 +2,17 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
+namespace amr {
+class Node;
+}
+
 namespace amr::cli {
+
+// The CLI's hidden node on ROS_DOMAIN_ID (default domain when unset).
+std::unique_ptr<Node> makeCliNode();
 
 struct CommonOptions {
   double discovery_wait_s = 1.5;

@@ -20,6 +20,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "cli_commands.hpp"
 #include "cli_validate.hpp"
 
 namespace amr::cli {
@@ -51,16 +52,6 @@ bool stopped() {
 
 double secondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-std::unique_ptr<Node> makeNode() {
-  NodeOptions o;
-  o.name = "_amr_cli_" + std::to_string(::getpid());  // '_' prefix: hidden from node list
-  o.log_level = "warn";
-  if (const char* d = std::getenv("ROS_DOMAIN_ID"); d != nullptr && *d != '\0') {
-    o.domain_id = static_cast<uint32_t>(std::strtoul(d, nullptr, 10));
-  }
-  return std::make_unique<Node>(o);
 }
 
 // A random (version 4) UUID as text: goal ids must not repeat across clients and runs.
@@ -264,7 +255,7 @@ CLI::App* addGoal(CLI::App& app, GoalOptions& options) {
 
 int runGoal(const GoalOptions& options) {
   installHandler();
-  auto node = makeNode();
+  auto node = makeCliNode();
   const std::string goal_id = makeUuid();
   const std::string client = clientId("amr goal");
   const double yaw = options.pose.size() > 2 ? options.pose[2] : 0.0;
@@ -407,7 +398,7 @@ CLI::App* addCancel(CLI::App& app, CancelOptions& options) {
 
 int runCancel(const CancelOptions& options) {
   installHandler();
-  auto node = makeNode();
+  auto node = makeCliNode();
   StatusWatch watch(*node);
   Canceller canceller(*node, clientId("amr cancel"));
   const auto start = Clock::now();
