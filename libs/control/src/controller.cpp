@@ -3,40 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "amr/geometry/angles.hpp"
+#include "validation.hpp"
 
 namespace amr::control {
-namespace {
-
-void positive(std::vector<std::string>& errors, double value, const char* name) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    errors.push_back(std::string(name) + " must be finite and > 0 (got " + std::to_string(value) +
-                     ")");
-  }
-}
-
-void nonNegative(std::vector<std::string>& errors, double value, const char* name) {
-  if (!std::isfinite(value) || value < 0.0) {
-    errors.push_back(std::string(name) + " must be finite and >= 0 (got " + std::to_string(value) +
-                     ")");
-  }
-}
-
-void append(std::vector<std::string>& errors, const std::vector<std::string>& more,
-            const char* prefix) {
-  for (const std::string& e : more)
-    errors.push_back(std::string(prefix) + e);
-}
-
-ControllerParams checked(ControllerParams params) {
-  const auto errors = params.validate();
-  if (!errors.empty()) throw std::invalid_argument("controller parameters: " + errors.front());
-  return params;
-}
-
-}  // namespace
+using detail::append;
+using detail::checked;
+using detail::nonNegative;
+using detail::positive;
 
 std::string_view toString(ControlStatus status) {
   switch (status) {
@@ -119,7 +94,7 @@ std::vector<std::string> ControllerParams::validate() const {
 }
 
 Controller::Controller(ControllerParams params)
-    : params_(checked(std::move(params))),
+    : params_(checked(std::move(params), "controller parameters")),
       kinematics_(params_.geometry),
       footprint_(params_.footprint) {}
 

@@ -3,19 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "amr/geometry/angles.hpp"
+#include "validation.hpp"
 
 namespace amr::control {
 namespace {
-
-template <typename P>
-ControllerParams checked(ControllerParams params, const P& algorithm) {
-  const auto errors = algorithm.validate();
-  if (!errors.empty()) throw std::invalid_argument("dwa parameters: " + errors.front());
-  return params;
-}
 
 double sampleAt(double low, double high, int count, int index) {
   if (count <= 1 || high <= low) return 0.5 * (low + high);
@@ -55,7 +48,7 @@ std::vector<std::string> DwaParams::validate() const {
 }
 
 DwaController::DwaController(ControllerParams params, DwaParams dwa)
-    : Controller(checked(std::move(params), dwa)), dwa_(dwa) {}
+    : Controller(detail::checked(std::move(params), dwa, "dwa parameters")), dwa_(dwa) {}
 
 double DwaController::pathDistance(const Eigen::Vector2d& point, std::size_t segment) const {
   const auto path = localGoal().points();

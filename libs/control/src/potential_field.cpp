@@ -3,31 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+
+#include "validation.hpp"
 
 namespace amr::control {
+using detail::checked;
+using detail::nonNegative;
+using detail::positive;
+
 namespace {
-
-void positive(std::vector<std::string>& errors, double value, const char* name) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    errors.push_back(std::string(name) + " must be finite and > 0 (got " + std::to_string(value) +
-                     ")");
-  }
-}
-
-void nonNegative(std::vector<std::string>& errors, double value, const char* name) {
-  if (!std::isfinite(value) || value < 0.0) {
-    errors.push_back(std::string(name) + " must be finite and >= 0 (got " + std::to_string(value) +
-                     ")");
-  }
-}
-
-template <typename P>
-ControllerParams checked(ControllerParams params, const P& algorithm, const char* what) {
-  const auto errors = algorithm.validate();
-  if (!errors.empty()) throw std::invalid_argument(std::string(what) + ": " + errors.front());
-  return params;
-}
 
 struct Pose2Frame {
   Eigen::Vector2d robot;
@@ -105,6 +89,14 @@ Eigen::Vector2d escapeForce(const EscapeParams& params, const ControlContext& co
     force += params.tangential_gain * static_cast<double>(context.escape_side) * perpendicular;
   }
   return force;
+}
+
+/// Speed = min(1, |F| / full_speed_force) of the twist's (off when full_speed_force is 0).
+void scaleByForce(Twist2& twist, const Eigen::Vector2d& total, double full_speed_force) {
+  if (full_speed_force <= 0.0) return;
+  const double scale = std::min(1.0, total.norm() / full_speed_force);
+  twist.vx *= scale;
+  twist.vy *= scale;
 }
 
 }  // namespace
@@ -260,11 +252,7 @@ Proposal DapfController::propose(const ControlContext& context) {
             f.dynamic_perpendicular + f.dynamic_along + f.escape;
   proposal.min_clearance_m = nearest.distance_m;
   proposal.twist = forceToTwist(f.total, context, nearest.distance_m, nearest.e_ir);
-  if (dapf_.full_speed_force > 0.0) {
-    const double scale = std::min(1.0, f.total.norm() / dapf_.full_speed_force);
-    proposal.twist.vx *= scale;
-    proposal.twist.vy *= scale;
-  }
+  scaleByForce(proposal.twist, f.total, dapf_.full_speed_force);
   return proposal;
 }
 
@@ -292,11 +280,7 @@ Proposal ApfController::propose(const ControlContext& context) {
   f.total = f.attraction_goal + f.repulsion + f.escape;  // (4.8)
   proposal.min_clearance_m = nearest.distance_m;
   proposal.twist = forceToTwist(f.total, context, nearest.distance_m, nearest.e_ir);
-  if (apf_.full_speed_force > 0.0) {
-    const double scale = std::min(1.0, f.total.norm() / apf_.full_speed_force);
-    proposal.twist.vx *= scale;
-    proposal.twist.vy *= scale;
-  }
+  scaleByForce(proposal.twist, f.total, apf_.full_speed_force);
   return proposal;
 }
 
