@@ -1,8 +1,32 @@
 #include "amr/control/local_goal.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace amr::control {
+namespace {
+
+struct CircleCrossing {
+  bool hit = false;
+  double t_enter = 0.0;  // the smaller root of |a + t (b - a) - centre|^2 = r^2
+  double t_exit = 0.0;   // the larger
+};
+
+// Segments are never zero-length (setPath drops repeated points), so the quadratic has qa > 0.
+CircleCrossing crossCircle(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                           const Eigen::Vector2d& centre, double r2) {
+  const Eigen::Vector2d d = b - a;
+  const Eigen::Vector2d f = a - centre;
+  const double qa = d.squaredNorm();
+  const double qb = 2.0 * f.dot(d);
+  const double qc = f.squaredNorm() - r2;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (disc < 0.0) return {};
+  const double root = std::sqrt(disc);
+  return {true, (-qb - root) / (2.0 * qa), (-qb + root) / (2.0 * qa)};
+}
+
+}  // namespace
 
 void LocalGoalTracker::setPath(std::span<const geometry::Pose2> path) {
   points_.clear();
@@ -38,18 +62,10 @@ bool LocalGoalTracker::enterAhead(const Eigen::Vector2d& robot_m, double radius_
   std::size_t s = segment;
   double from = t;
   while (s + 1 < points_.size() && arc_[s] <= limit_arc) {
-    const Eigen::Vector2d a = points_[s];
-    const Eigen::Vector2d d = points_[s + 1] - a;
-    const Eigen::Vector2d f = a - robot_m;
-    const double qa = d.squaredNorm();
-    const double qb = 2.0 * f.dot(d);
-    const double qc = f.squaredNorm() - r2;
-    const double disc = qb * qb - 4.0 * qa * qc;
-    if (disc >= 0.0) {
-      const double root = std::sqrt(disc);
-      const double t_enter = std::max(from, (-qb - root) / (2.0 * qa));
-      const double t_exit = (-qb + root) / (2.0 * qa);
-      if (t_enter <= t_exit && t_enter <= 1.0 && t_exit >= from) {
+    const CircleCrossing c = crossCircle(points_[s], points_[s + 1], robot_m, r2);
+    if (c.hit) {
+      const double t_enter = std::max(from, c.t_enter);
+      if (t_enter <= c.t_exit && t_enter <= 1.0 && c.t_exit >= from) {
         segment = s;
         t = t_enter;
         return true;
@@ -73,20 +89,11 @@ const LocalGoal& LocalGoalTracker::update(const Eigen::Vector2d& robot_m, double
     return goal_;
   }
   while (segment + 1 < points_.size()) {
-    const Eigen::Vector2d a = points_[segment];
-    const Eigen::Vector2d d = points_[segment + 1] - a;
-    // |a + t d - robot|^2 = r^2; the larger root is where the segment leaves the circle.
-    const Eigen::Vector2d f = a - robot_m;
-    const double qa = d.squaredNorm();
-    const double qb = 2.0 * f.dot(d);
-    const double qc = f.squaredNorm() - r2;
-    const double disc = qb * qb - 4.0 * qa * qc;
-    if (disc >= 0.0) {
-      const double t_exit = (-qb + std::sqrt(disc)) / (2.0 * qa);
-      if (t_exit >= t && t_exit <= 1.0) {
-        t = t_exit;
-        break;
-      }
+    // The larger root is where the segment leaves the circle.
+    const CircleCrossing c = crossCircle(points_[segment], points_[segment + 1], robot_m, r2);
+    if (c.hit && c.t_exit >= t && c.t_exit <= 1.0) {
+      t = c.t_exit;
+      break;
     }
     ++segment;
     t = 0.0;
