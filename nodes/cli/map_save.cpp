@@ -21,6 +21,7 @@
 #include "amr/maps/map_io.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/topics.hpp"
+#include "cli_commands.hpp"
 #include "cli_validate.hpp"
 
 namespace amr::cli {
@@ -121,13 +122,8 @@ int runMapSave(const MapSaveOptions& options) {
   }
 
   installStopHandler();
-  NodeOptions o;
-  o.name = "_amr_cli_" + std::to_string(::getpid());  // '_' prefix: hidden from node list
-  o.log_level = "warn";
-  if (const char* d = std::getenv("ROS_DOMAIN_ID"); d != nullptr && *d != '\0') {
-    o.domain_id = static_cast<uint32_t>(std::strtoul(d, nullptr, 10));
-  }
-  Node node(o);
+  const auto node_ptr = makeCliNode();
+  Node& node = *node_ptr;
   const std::string topic = options.topic.front() == '/' ? options.topic : "/" + options.topic;
   std::optional<maps::OccupancyGrid> received;
   // Reliable, transient local: a map published before we started still arrives.
