@@ -20,15 +20,9 @@
 #include "amr/msg/types.hpp"
 #include "amr/perception/obstacle_tracker.hpp"
 #include "amr/runtime/time.hpp"
+#include "amr/tf_ros/conversions.hpp"
 
 namespace amr::controller_node {
-
-/// The yaw of a quaternion message of any norm; NaN for a zero or non-finite one.
-inline double yawOf(const msg::Quaternion& q) {
-  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-  if (!std::isfinite(norm) || norm < 1e-9) return NAN;
-  return geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
-}
 
 /// nav_msgs/Path as planar poses in its header's frame.
 struct PathInput {
@@ -40,7 +34,8 @@ inline void fromMsg(const msg::Path& m, PathInput& out) {
   out.frame_id = std::string(dds::view(m.header.frame_id));
   out.poses.clear();
   for (const auto& p : dds::view(m.poses))
-    out.poses.push_back({p.pose.position.x, p.pose.position.y, yawOf(p.pose.orientation)});
+    out.poses.push_back(
+        {p.pose.position.x, p.pose.position.y, tf_ros::yawFromQuaternionMsg(p.pose.orientation)});
 }
 
 /// nav_msgs/Odometry: the pose in its frame and the body twist (child frame).
@@ -55,7 +50,8 @@ inline OdomInput fromMsg(const msg::Odometry& m) {
   OdomInput o;
   o.frame_id = std::string(dds::view(m.header.frame_id));
   o.stamp_ns = toNanoseconds(m.header.stamp);
-  o.pose = {m.pose.pose.position.x, m.pose.pose.position.y, yawOf(m.pose.pose.orientation)};
+  o.pose = {m.pose.pose.position.x, m.pose.pose.position.y,
+            tf_ros::yawFromQuaternionMsg(m.pose.pose.orientation)};
   o.body_twist = {m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.angular.z};
   return o;
 }

@@ -22,13 +22,6 @@
 
 namespace amr::planner_node {
 
-/// The yaw of a quaternion message of any norm; NaN for a zero or non-finite one.
-inline double yawOf(const msg::Quaternion& q) {
-  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-  if (!std::isfinite(norm) || norm < 1e-9) return NAN;
-  return geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
-}
-
 /// A goal as received: its frame and its planar pose in that frame.
 struct GoalInput {
   std::string frame_id;
@@ -37,7 +30,7 @@ struct GoalInput {
 
 inline GoalInput fromMsg(const msg::PoseStamped& m) {
   return {std::string(dds::view(m.header.frame_id)),
-          {m.pose.position.x, m.pose.position.y, yawOf(m.pose.orientation)}};
+          {m.pose.position.x, m.pose.position.y, tf_ros::yawFromQuaternionMsg(m.pose.orientation)}};
 }
 
 /// nav_msgs/OccupancyGrid (the global costmap, Nav2's cost translation) into costs. Returns an
@@ -47,7 +40,7 @@ inline std::string fromMsg(const msg::OccupancyGrid& m, std::string_view expecte
   const std::string frame(dds::view(m.header.frame_id));
   if (frame != expected_frame)
     return "frame '" + frame + "', not '" + std::string(expected_frame) + "'";
-  const double yaw = yawOf(m.info.origin.orientation);
+  const double yaw = tf_ros::yawFromQuaternionMsg(m.info.origin.orientation);
   if (!(std::abs(yaw) < 1e-6)) return "origin rotated (costmaps are axis-aligned)";
   costmap::CostmapGeometry g;
   g.resolution_m = m.info.resolution;

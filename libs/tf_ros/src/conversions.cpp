@@ -71,6 +71,12 @@ const msg::TFMessage& TfMessageStorage::message() {
   return message_;
 }
 
+double yawFromQuaternionMsg(const msg::Quaternion& q) {
+  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (!std::isfinite(norm) || norm < 1e-9) return NAN;
+  return geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z));
+}
+
 msg::Quaternion yawToQuaternionMsg(double yaw_rad) {
   const Eigen::Quaterniond q = geometry::quaternionFromYaw(yaw_rad);
   msg::Quaternion out{};

@@ -34,6 +34,8 @@ PlanarCommand fromMsg(const msg::Twist& twist);
 
 // Planar robots (odometry from the base or the simulator): a heading as a quaternion about +z.
 msg::Quaternion yawToQuaternionMsg(double yaw_rad);
+// The heading of a quaternion message of any norm; NaN for a zero or non-finite one.
+double yawFromQuaternionMsg(const msg::Quaternion& q);
 
 // Variance given to z, roll and pitch in a planar 6x6 covariance: wheel odometry does not
 // measure them, so consumers (EKF in 2D mode) must not trust them.
