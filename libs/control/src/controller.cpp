@@ -183,10 +183,7 @@ Twist2 Controller::forceToTwist(const Eigen::Vector2d& force_odom, const Control
   const double magnitude = force_odom.norm();
   if (!(magnitude > 1e-12) || !std::isfinite(magnitude)) return twist;
   // Body frame: R^T F (the Mecanum base can drive in any direction, so no turning first).
-  const double c = std::cos(context.pose.yaw);
-  const double s = std::sin(context.pose.yaw);
-  const Eigen::Vector2d body(c * force_odom.x() + s * force_odom.y(),
-                             -s * force_odom.x() + c * force_odom.y());
+  const Eigen::Vector2d body = context.pose.rotation().transpose() * force_odom;
   const bool leaving = force_odom.dot(nearest_e_ir) > 0.5 * magnitude;  // cos > 0.5
   const double speed = params_.max_speed_mps * (leaving ? 1.0 : clearanceFactor(min_clearance_m));
   twist.vx = body.x() / magnitude * speed;

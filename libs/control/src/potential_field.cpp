@@ -13,17 +13,17 @@ using detail::positive;
 
 namespace {
 
+// The robot's pose with its rotation computed once per cycle (not once per point).
 struct Pose2Frame {
-  Eigen::Vector2d robot;
-  double c = 1.0;
-  double s = 0.0;
+  explicit Pose2Frame(const geometry::Pose2& pose)
+      : robot(pose.translation()), rotation(pose.rotation()) {}
   Eigen::Vector2d toBody(const Eigen::Vector2d& odom) const {
-    const Eigen::Vector2d d = odom - robot;
-    return {c * d.x() + s * d.y(), -s * d.x() + c * d.y()};
+    return rotation.transpose() * (odom - robot);
   }
-  Eigen::Vector2d toOdom(const Eigen::Vector2d& body) const {
-    return {c * body.x() - s * body.y(), s * body.x() + c * body.y()};
-  }
+  Eigen::Vector2d toOdom(const Eigen::Vector2d& body) const { return rotation * body; }
+
+  Eigen::Vector2d robot;
+  Eigen::Matrix2d rotation;
 };
 
 /// The field distance of one obstacle point (a disc of radius inflate_m): footprint distance
@@ -203,8 +203,7 @@ DapfController::DapfController(ControllerParams params, DapfParams dapf)
 Proposal DapfController::propose(const ControlContext& context) {
   Proposal proposal;
   ForceTerms& f = proposal.forces;
-  const Pose2Frame frame{context.pose.translation(), std::cos(context.pose.yaw),
-                         std::sin(context.pose.yaw)};
+  const Pose2Frame frame(context.pose);
   const Eigen::Vector2d& robot = frame.robot;
   const Eigen::Vector2d& local_goal = context.local_goal.position_m;
   const Eigen::Vector2d& goal = context.goal_m;
@@ -262,8 +261,7 @@ ApfController::ApfController(ControllerParams params, ApfParams apf)
 Proposal ApfController::propose(const ControlContext& context) {
   Proposal proposal;
   ForceTerms& f = proposal.forces;
-  const Pose2Frame frame{context.pose.translation(), std::cos(context.pose.yaw),
-                         std::sin(context.pose.yaw)};
+  const Pose2Frame frame(context.pose);
   const Eigen::Vector2d target =
       apf_.attract_local_goal ? context.local_goal.position_m : context.goal_m;
   f.attraction_goal = field::classicAttraction(frame.robot, target, apf_.k);  // (4.5)
