@@ -388,11 +388,11 @@ void ControllerNode::tick() {
 
   // The monitor sees the points where the robot is now.
   const geometry::Pose2 inv = pose_.inverse();
+  const Eigen::Matrix2d R = inv.rotation();  // once per cycle, not one cos/sin per point
+  const Eigen::Vector2d t = inv.translation();
   points_body_.clear();
-  for (const auto& q : points_odom_) {
-    const geometry::Pose2 b = inv * geometry::Pose2{q.x(), q.y(), 0.0};
-    points_body_.emplace_back(b.x, b.y);
-  }
+  for (const auto& q : points_odom_)
+    points_body_.emplace_back(R * q + t);
   const double age_s = have_points_ ? seconds(now_ns - points_stamp_ns_) : kInf;
   last_monitor_ = monitor_.check(last_.twist, points_body_, age_s);
   if (last_monitor_.state == control::MonitorState::kStop && have_path_ && odom_fresh)
