@@ -277,17 +277,7 @@ void ObstacleTrackerNode::declareParams(params::Registry& r, Params& p) {
   t.declare("radius_smoothing", tp.radius_smoothing,
             {.description = "weight of a new detection's radius", .min = 0.0, .max = 1.0});
 
-  r.declare("filter_queue_size", p.filter_queue_size,
-            {.description = "clouds held until their transforms arrive; when full the oldest is "
-                            "dropped",
-             .min = 1.0,
-             .max = 1000.0});
-  r.declare("filter_timeout_s", p.filter_timeout_s,
-            {.description = "how long a cloud waits for global_frame and robot_base_frame at its "
-                            "stamp before it is dropped (node clock)",
-             .unit = "s",
-             .min = 0.001,
-             .max = 10.0});
+  tf_ros::declareCloudFilterParams(r, p.filter_queue_size, p.filter_timeout_s);
   declareDiagnosticsPeriod(r, p.diagnostics_period_s);
 }
 

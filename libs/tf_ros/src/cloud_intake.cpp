@@ -97,4 +97,19 @@ void CloudIntake::report(DiagnosticStatusBuilder& s, double period_s) {
     s.mergeSummary(DiagnosticLevel::Warn, "no transform: " + lookup_failed_.detail);
 }
 
+void declareCloudFilterParams(params::Registry& registry, std::int32_t& queue_size,
+                              double& timeout_s) {
+  registry.declare("filter_queue_size", queue_size,
+                   {.description = "clouds held until their transforms arrive; when full the "
+                                   "oldest is dropped",
+                    .min = 1.0,
+                    .max = 1000.0});
+  registry.declare("filter_timeout_s", timeout_s,
+                   {.description = "how long a cloud waits for global_frame and robot_base_frame "
+                                   "at its stamp before it is dropped (node clock)",
+                    .unit = "s",
+                    .min = 0.001,
+                    .max = 10.0});
+}
+
 }  // namespace amr::tf_ros

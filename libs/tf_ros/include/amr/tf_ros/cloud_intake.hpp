@@ -13,6 +13,7 @@
 
 #include "amr/geometry/se3.hpp"
 #include "amr/msg/types.hpp"
+#include "amr/params/registry.hpp"
 #include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
@@ -78,5 +79,10 @@ class CloudIntake {
   std::unique_ptr<MessageFilter<Cloud>> filter_;
   std::shared_ptr<dds::Subscription<msg::PointCloud2>> subscription_;
 };
+
+// Declares filter_queue_size and filter_timeout_s, the CloudIntakeParams a node exposes, with
+// the same descriptions and bounds in every node.
+void declareCloudFilterParams(params::Registry& registry, std::int32_t& queue_size,
+                              double& timeout_s);
 
 }  // namespace amr::tf_ros
