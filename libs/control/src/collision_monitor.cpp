@@ -92,10 +92,16 @@ MonitorResult CollisionMonitor::check(const geometry::Twist2& command,
   const int steps = std::clamp(
       static_cast<int>(std::ceil(params_.horizon_s / params_.time_step_s - 1e-9)), 1, kMaxSteps);
   // The inverse of each predicted pose maps a point (body frame now) into the body frame then.
-  std::array<geometry::Pose2, kMaxSteps> future{};
+  // Kept as rotation and translation so the per-point loop does no trigonometry.
+  struct Future {
+    Eigen::Matrix2d rotation;
+    Eigen::Vector2d translation;
+  };
+  std::array<Future, kMaxSteps> future{};
   for (int k = 0; k < steps; ++k) {
     const double t = std::min(params_.horizon_s, (k + 1) * params_.time_step_s);
-    future[static_cast<std::size_t>(k)] = geometry::expSE2(command, t).inverse();
+    const geometry::Pose2 inverse = geometry::expSE2(command, t).inverse();
+    future[static_cast<std::size_t>(k)] = {inverse.rotation(), inverse.translation()};
   }
   // A point farther than this from the origin can meet no zone within the horizon (rotation
   // keeps the footprint inside its circumscribed circle).
@@ -112,8 +118,8 @@ MonitorResult CollisionMonitor::check(const geometry::Twist2& command,
     for (int k = 0; k < steps; ++k) {
       const double t = std::min(params_.horizon_s, (k + 1) * params_.time_step_s);
       if (t >= result.time_to_collision_s) break;
-      const double d =
-          footprint_.query(future[static_cast<std::size_t>(k)].transformPoint(point)).distance_m;
+      const Future& then = future[static_cast<std::size_t>(k)];
+      const double d = footprint_.query(then.rotation * point + then.translation).distance_m;
       if (d >= now - 1e-9) continue;  // not closing in on this point (yet)
       if (d < params_.stop_margin_m) {
         result.time_to_collision_s = t;

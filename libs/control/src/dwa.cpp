@@ -79,10 +79,13 @@ Proposal DwaController::propose(const ControlContext& context) {
   // The points a rollout can reach, in the body frame now (the scratch buffer only grows).
   const double reach =
       footprint().circumscribedRadius() + dwa_.clearance_cap_m + p.max_speed_mps * dwa_.sim_time_s;
+  // Rotations are taken once per pose, not once per point (Pose2::transformPoint's trig).
   const Pose2 inverse = context.pose.inverse();
+  const Eigen::Matrix2d inverse_rotation = inverse.rotation();
+  const Eigen::Vector2d inverse_translation = inverse.translation();
   nearby_.clear();
   for (const Eigen::Vector2d& point : obstacles()) {
-    const Eigen::Vector2d body = inverse.transformPoint(point);
+    const Eigen::Vector2d body = inverse_rotation * point + inverse_translation;
     if (body.squaredNorm() <= reach * reach) nearby_.push_back(body);
   }
   double clearance_now = std::numeric_limits<double>::infinity();
@@ -109,17 +112,20 @@ Proposal DwaController::propose(const ControlContext& context) {
           const double t = std::min(dwa_.sim_time_s, k * dwa_.sim_step_s);
           const Pose2 relative = geometry::expSE2(sample, t);  // in the body frame now
           const Pose2 relative_inverse = relative.inverse();
+          const Eigen::Matrix2d then_rotation = relative_inverse.rotation();
+          const Eigen::Vector2d then_translation = relative_inverse.translation();
           for (const Eigen::Vector2d& body : nearby_) {
-            const Eigen::Vector2d then = relative_inverse.transformPoint(body);
+            const Eigen::Vector2d then = then_rotation * body + then_translation;
             // Beyond this a point cannot lower min(clearance, cap): skip the polygon query.
             if (then.squaredNorm() > query_reach2) continue;
             clearance = std::min(clearance, footprint().query(then).distance_m);
           }
           const Pose2 world = context.pose * relative;
+          const Pose2 world_inverse = world.inverse();
           for (const Obstacle& track : tracks()) {
             const Eigen::Vector2d at = track.position_m + t * track.velocity_mps;
             const double d =
-                footprint().query(world.inverse().transformPoint(at)).distance_m - track.radius_m;
+                footprint().query(world_inverse.transformPoint(at)).distance_m - track.radius_m;
             clearance = std::min(clearance, std::max(0.0, d));
           }
           end = world;
