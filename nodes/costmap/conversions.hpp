@@ -36,14 +36,9 @@ inline void fromMsg(const msg::OccupancyGrid& m, MapInput& out) {
   out.grid.resolution_m = m.info.resolution;
   out.grid.width = m.info.width;
   out.grid.height = m.info.height;
-  const auto& q = m.info.origin.orientation;
-  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   out.grid.origin.x = m.info.origin.position.x;
   out.grid.origin.y = m.info.origin.position.y;
-  out.grid.origin.yaw =
-      std::isfinite(norm) && norm > 1e-9
-          ? geometry::yawFromQuaternion(Eigen::Quaterniond(q.w, q.x, q.y, q.z))  // any norm
-          : NAN;
+  out.grid.origin.yaw = tf_ros::yawFromQuaternionMsg(m.info.origin.orientation);  // any norm
   const auto data = dds::view(m.data);
   out.grid.data.assign(data.begin(), data.end());
 }
