@@ -217,13 +217,7 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
   num(m, "max_age_s", mp.max_age_s, "points older than this (or none yet) stop the robot", "s", 0.0,
       10.0);
 
-  r.declare("filter_queue_size", p.filter_queue_size,
-            {.description = "clouds held until their transforms arrive; when full the oldest is "
-                            "dropped",
-             .min = 1.0,
-             .max = 1000.0});
-  num(r, "filter_timeout_s", p.filter_timeout_s,
-      "how long a cloud waits for odom_frame at its stamp before it is dropped", "s", 0.001, 10.0);
+  tf_ros::declareCloudFilterParams(r, p.filter_queue_size, p.filter_timeout_s);
   declareDiagnosticsPeriod(r, p.diagnostics_period_s);
 }
 

@@ -105,8 +105,8 @@ void declareCloudFilterParams(params::Registry& registry, std::int32_t& queue_si
                     .min = 1.0,
                     .max = 1000.0});
   registry.declare("filter_timeout_s", timeout_s,
-                   {.description = "how long a cloud waits for global_frame and robot_base_frame "
-                                   "at its stamp before it is dropped (node clock)",
+                   {.description = "how long a cloud waits for the node's frame and the robot's "
+                                   "base frame at its stamp before it is dropped (node clock)",
                     .unit = "s",
                     .min = 0.001,
                     .max = 10.0});
