@@ -308,6 +308,11 @@ CostmapNode::CostmapNode(Node& node, const Params& p)
     }
     diagnostics_.add("obstacle layer " + node.resolveTopic(p.points_topic),
                      [this](DiagnosticStatusBuilder& s) { reportObservations(s); });
+    if (p.instance == Instance::kLocal) {
+      clear_sub_ = node.createSubscription(
+          topics::kLocalCostmapClear,
+          [this](const msg::ClearCostmap& m, const dds::SampleInfo&) { onClear(m); });
+    }
   }
   diagnostics_.add("output " + node.resolveTopic(costmapTopic(p.instance).name),
                    [this](DiagnosticStatusBuilder& s) { reportCostmap(s); });
@@ -384,6 +389,14 @@ void CostmapNode::onMap(const msg::OccupancyGrid& m) {
                    map_in_.grid.resolution_m);
   const auto xy = robot_xy_.value_or(std::pair{0.0, 0.0});
   runUpdate(now, xy.first, xy.second);
+}
+
+void CostmapNode::onClear(const msg::ClearCostmap& m) {
+  ++clears_;
+  node_.log().info("obstacle layer cleared (asked by '{}')", dds::view(m.requester));
+  obstacle_layer_->reset();
+  if (!robot_xy_) return;  // no cycle yet: nothing was published that the clear would change
+  runUpdate(node_.nowNs(), robot_xy_->first, robot_xy_->second);
 }
 
 void CostmapNode::runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m) {
@@ -464,6 +477,7 @@ void CostmapNode::reportObservations(DiagnosticStatusBuilder& s) {
   s.add("points_out_of_range", c.points_out_of_range);
   s.add("points_out_of_band", c.points_out_of_band);
   s.add("points_outside_map", c.points_outside_map);
+  if (clear_sub_) s.add("clears", clears_);
   if (static_layer_ && !static_layer_->hasMap())
     s.mergeSummary(DiagnosticLevel::Warn, "waiting for the map");
 }

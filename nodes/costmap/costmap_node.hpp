@@ -5,7 +5,8 @@
 //    (latched; whenever the geometry changes) and /global_costmap/costmap_updates (the box of
 //    the cells that changed, map_msgs/OccupancyGridUpdate).
 //  - local (instance local, frame odom): a rolling window centred on the robot, aligned with the
-//    odom axes, updated with every cloud; publishes /local_costmap/costmap.
+//    odom axes, updated with every cloud; publishes /local_costmap/costmap. local_costmap/clear
+//    (the navigator's clear_costmap recovery) makes the obstacle layer forget its marks.
 // Each cloud waits in a tf MessageFilter until the costmap frame and the robot's base frame are
 // known at its stamp; its rays start at the origin of the cloud's frame (scan fusion's
 // base_footprint). Bad input (malformed clouds, NaN points, a map in another frame or invalid,
@@ -79,6 +80,7 @@ class CostmapNode {
   void onScan(const msg::LaserScan& m);
   void addFreeRays(const tf_ros::CloudInFrame& in);
   void onMap(const msg::OccupancyGrid& m);
+  void onClear(const msg::ClearCostmap& m);
   void runUpdate(std::int64_t stamp_ns, double robot_x_m, double robot_y_m);
   void publishFull(std::int64_t stamp_ns);
   void publishUpdate(std::int64_t stamp_ns, const costmap::CellBox& box);
@@ -117,6 +119,7 @@ class CostmapNode {
   std::uint64_t clouds_with_scan_ = 0;     // the scan of the cloud's stamp cleared its free bins
   std::uint64_t clouds_without_scan_ = 0;  // no scan of that stamp (yet): returns alone
   Problem scan_frame_mismatch_;            // a scan in another frame than the clouds
+  std::uint64_t clears_ = 0;               // local_costmap/clear requests applied
 
   // Outputs.
   std::optional<std::pair<double, double>> robot_xy_;  // last robot position in global_frame
@@ -131,6 +134,7 @@ class CostmapNode {
   std::unique_ptr<tf_ros::CloudIntake> clouds_;  // when the obstacle layer is on
   std::shared_ptr<dds::Subscription<msg::LaserScan>> scan_sub_;
   std::shared_ptr<dds::Subscription<msg::OccupancyGrid>> map_sub_;
+  std::shared_ptr<dds::Subscription<msg::ClearCostmap>> clear_sub_;  // local, obstacle layer on
   std::shared_ptr<dds::Publisher<msg::OccupancyGrid>> costmap_pub_;
   std::shared_ptr<dds::Publisher<msg::OccupancyGridUpdate>> updates_pub_;
   DiagnosticsUpdater diagnostics_;

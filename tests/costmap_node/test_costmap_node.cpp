@@ -366,6 +366,37 @@ TEST(CostmapNode, FreeScanBinsClearWithTheCloudOfTheirStamp) {
   EXPECT_EQ(node.wait(10s), 0) << node.output();
 }
 
+// The navigator's clear_costmap recovery: local_costmap/clear forgets the obstacle marks at
+// once, without a cloud; the next cloud marks again.
+TEST(CostmapNode, LocalClearForgetsTheObstacleMarks) {
+  Probe probe("local_costmap");
+  Feeder feed(*probe.node);
+  ChildProcess node(bin("amr_costmap"), {"--name", "local_costmap", "--params-file",
+                                         source("config/params/local_costmap.yaml"), "--param",
+                                         "diagnostics_period_s:=0.2"});
+  feed.sendTf();
+  const Grid& g = probe.local;
+  const auto marked = [&] { return g.fulls > 0 && g.width == 120 && g.at(80, 70) == 100; };
+  const auto sendObstacle = every200ms([&] {
+    feed.sendCloud({{1.025F, 0.525F, 0.2F}}, "base_footprint");
+  });
+  ASSERT_TRUE(probe.spinUntil(marked, 20s, sendObstacle)) << node.output();
+  const auto clear_pub = probe.node->createPublisher(amr::topics::kLocalCostmapClear);
+  const std::string requester = "test";
+  amr::msg::ClearCostmap clear{};
+  amr::dds::borrow(clear.requester, requester);
+  ASSERT_TRUE(probe.spinUntil([&] { return g.at(80, 70) == 0; }, 20s,
+                              every200ms([&] { clear_pub->publish(clear); })))
+      << node.output();
+  EXPECT_EQ(g.at(g.cellX(2.025) + 3, g.cellY(2.525)), 0) << "its inflation went too";
+  ASSERT_TRUE(probe.spinUntil(
+      [&] { return probe.counter("obstacle layer /scan_points", "clears") >= 1; }, 10s))
+      << node.output();
+  ASSERT_TRUE(probe.spinUntil(marked, 20s, sendObstacle)) << "marks again: " << node.output();
+  node.signal(SIGINT);
+  EXPECT_EQ(node.wait(10s), 0) << node.output();
+}
+
 TEST(CostmapNode, BadParametersExitWithTwo) {
   const std::vector<std::vector<std::string>> cases = {
       {"--param", "no_such_key:=1"},

@@ -79,6 +79,7 @@ std::map<std::string, Expectation> expectations() {
       {"global_costmap/costmap_updates", latched},
       {"local_costmap/costmap", latched},
       {"local_costmap/costmap_updates", latched},
+      {"local_costmap/clear", state},
       {"plan", state},
       // RViz's "2D Goal Pose" tool publishes /goal_pose reliable, volatile, keep last 10.
       {"goal_pose", state},
@@ -86,6 +87,7 @@ std::map<std::string, Expectation> expectations() {
       {"planner/status", latched},
       {"tracked_obstacles", state},
       {"controller/status", state},
+      {"controller/enable", latched},
       {"navigate/goal", state},
       {"navigate/cancel", state},
       {"navigate/status", latched},

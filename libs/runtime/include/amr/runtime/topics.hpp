@@ -60,6 +60,8 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kGlobalCostmapUpdates, OccupancyGridUpdate, "global_costmap/costmap_updates", latched(10))  \
   X(kLocalCostmap, OccupancyGrid, "local_costmap/costmap", latched())                           \
   X(kLocalCostmapUpdates, OccupancyGridUpdate, "local_costmap/costmap_updates", latched())      \
+  /* the navigator's clear_costmap recovery: the obstacle layer forgets its marks */              \
+  X(kLocalCostmapClear, ClearCostmap, "local_costmap/clear", state(5))                            \
   X(kPlan, Path, "plan", state(1))                                                              \
   /* amr_planner: goal_pose as RViz's 2D Goal Pose (reliable, volatile); navigator goals */     \
   X(kGoalPose, PoseStamped, "goal_pose", state(10))                                             \
@@ -67,6 +69,8 @@ inline constexpr std::chrono::milliseconds kCommandLease = 500ms;
   X(kPlannerStatus, PlannerStatus, "planner/status", latched())                                 \
   X(kTrackedObstacles, TrackedObstacleArray, "tracked_obstacles", state(5))                     \
   X(kControllerStatus, ControllerStatus, "controller/status", state(10)) /* each cycle */       \
+  /* the navigator switches the controller (on while FOLLOWING); latched: a restart sees it */    \
+  X(kControllerEnable, ControllerEnable, "controller/enable", latched())                          \
   /* goals are acknowledged on navigate/status, not latched (docs/navigation-protocol.md) */    \
   X(kNavigationGoal, NavigationGoal, "navigate/goal", state(10))                                \
   X(kNavigationCancel, NavigationCancel, "navigate/cancel", state(5))                           \
