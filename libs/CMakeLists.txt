@@ -17,6 +17,7 @@ set(AMR_LIBS
   planning      # global planner search: D* Lite and A* on a costmap, path smoothing (no DDS)
   control       # local controllers: DAPF, APF, DWA behind one interface, collision monitor (no DDS)
   navigation    # the navigator's goal state machine and recovery behaviours (no DDS)
+  report        # a run's picture (PNG) and JSON summary, /proc CPU figures (no DDS)
   simulation    # embedded world, simulated sensors and base
   harness       # closed-loop harness: World + navigation libraries on simulated time
   protocols     # AgileX CAN v2 and RPLIDAR codecs
