@@ -6,7 +6,10 @@ controller:
     odom_frame: odom
     robot_base_frame: base_footprint
     algorithm: dapf  # or apf, dwa (the baselines)
-    rate_hz: 20.0
+    rate_hz: 20.0  # the steady rate; fresh points add a cycle (cycle_on_points)
+    cycle_on_points: true
+    obstacle_source: points  # or costmap: the lethal cells of /local_costmap/costmap
+    robot_description_file: config/robot/scout_mini.urdf  # the footprint (or footprint: [...])
     odom_timeout_s: 0.5
     local_goal_distance_m: 1.5
     max_speed_mps: 0.5

@@ -8,7 +8,11 @@
 #include <string>
 #include <utility>
 
+#include "amr/control/footprint_distance.hpp"
 #include "amr/geometry/conversions.hpp"
+#include "amr/robot_model/footprint.hpp"
+#include "amr/robot_model/robot_model.hpp"
+#include "amr/runtime/config_path.hpp"
 #include "amr/runtime/run_node.hpp"
 #include "amr/runtime/topics.hpp"
 
@@ -27,6 +31,33 @@ void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& 
                  const std::string& prefix) {
   for (const auto& e : errors)
     out.push_back(prefix + e);
+}
+
+std::vector<Eigen::Vector2d> polygonOf(const std::vector<double>& xy) {
+  std::vector<Eigen::Vector2d> polygon;
+  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
+    polygon.emplace_back(xy[i], xy[i + 1]);
+  return polygon;
+}
+
+// The parameters with the footprint (controller and monitor) from the polygon or the URDF, as
+// amr_costmap does for its inflation.
+ControllerNode::Params withFootprint(ControllerNode::Params p) {
+  std::vector<Eigen::Vector2d> polygon;
+  if (!p.footprint.empty()) {
+    polygon = polygonOf(p.footprint);
+  } else {
+    try {
+      const auto model =
+          robot_model::loadUrdfFile(resolveConfigPath(p.robot_description_file, AMR_SOURCE_DIR));
+      polygon = robot_model::footprintPolygon(model, {.links = p.footprint_links});
+    } catch (const robot_model::RobotModelError& e) {
+      throw ConfigError(std::string("robot_description_file: ") + e.what());
+    }
+  }
+  p.controller.common.footprint = polygon;
+  p.monitor.footprint = polygon;
+  return p;
 }
 
 std::unique_ptr<control::Controller> makeConfigured(const control::ControllerConfig& c) {
@@ -70,7 +101,16 @@ std::vector<std::string> ControllerNode::Params::validate() const {
   if (robot_base_frame.empty()) errors.emplace_back("robot_base_frame must not be empty");
   if (!odom_frame.empty() && odom_frame == robot_base_frame)
     errors.emplace_back("odom_frame and robot_base_frame must differ");
-  if (points_topic.empty()) errors.emplace_back("points_topic must not be empty");
+  if (obstacle_source == ObstacleSource::kPoints && points_topic.empty())
+    errors.emplace_back("points_topic must not be empty");
+  if (!footprint.empty()) {
+    if (footprint.size() % 2 != 0)
+      errors.emplace_back("footprint must hold pairs [x0, y0, x1, y1, ...]");
+    else
+      addPrefixed(errors, control::validatePolygon(polygonOf(footprint)), "footprint: ");
+  } else if (robot_description_file.empty()) {
+    errors.emplace_back("robot_description_file is empty and no footprint given");
+  }
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0) errors.emplace_back("rate_hz must be > 0");
   if (!std::isfinite(odom_timeout_s) || odom_timeout_s <= 0.0)
     errors.emplace_back("odom_timeout_s must be > 0");
@@ -89,11 +129,29 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
             {.description = "the robot's frame (the footprint's, the command's)"});
   num(r, "rate_hz", p.rate_hz, "control cycle: update(dt), the monitor, /cmd_vel", "Hz", 1.0,
       200.0);
+  r.declare("cycle_on_points", p.cycle_on_points,
+            {.description = "a cycle also as soon as fresh obstacle points arrive (the timer "
+                            "skips a tick less than half a period after one)"});
   num(r, "odom_timeout_s", p.odom_timeout_s,
       "/odometry/filtered older than this (node clock): zero command", "s", 0.01, 10.0);
+  r.declareEnum("obstacle_source", p.obstacle_source,
+                {{"points", ObstacleSource::kPoints}, {"costmap", ObstacleSource::kCostmap}},
+                {.description = "obstacle points for the field and the monitor: points_topic, or "
+                                "the lethal cells of /local_costmap/costmap"});
   r.declare("points_topic", p.points_topic,
             {.description = "sensor_msgs/PointCloud2 with float32 x, y, z (scan fusion's "
                             "/scan_points)"});
+  r.declare("robot_description_file", p.robot_description_file,
+            {.description = "URDF whose collision shapes give the footprint; relative paths are "
+                            "tried against the working directory, then the repository"});
+  r.declare("footprint_links", p.footprint_links,
+            {.description = "links whose collision shapes make the footprint; empty: every link"});
+  r.declare("footprint", p.footprint,
+            {.description = "footprint polygon [x0, y0, x1, y1, ...] in robot_base_frame, "
+                            "overrides the URDF; empty: from the URDF",
+             .unit = "m",
+             .min = -50.0,
+             .max = 50.0});
   auto& c = p.controller;
   r.declareEnum("algorithm", c.algorithm,
                 {{"dapf", control::Algorithm::kDapf},
@@ -223,10 +281,10 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
 
 ControllerNode::ControllerNode(Node& node, const Params& p)
     : node_(node),
-      p_(p),
+      p_(withFootprint(p)),
       listener_(node, buffer_),
-      controller_(makeConfigured(p.controller)),
-      monitor_(makeMonitor(p.monitor)),
+      controller_(makeConfigured(p_.controller)),
+      monitor_(makeMonitor(p_.monitor)),
       diagnostics_(node, p.diagnostics_period_s, "controller") {
   strings_.frame_id = p.odom_frame;
   strings_.algorithm = control::toString(p.controller.algorithm);
@@ -240,33 +298,49 @@ ControllerNode::ControllerNode(Node& node, const Params& p)
   odom_sub_ = node.createSubscription(
       topics::kOdometryFiltered,
       [this](const msg::Odometry& m, const dds::SampleInfo&) { onOdom(m); });
-  clouds_ = std::make_unique<tf_ros::CloudIntake>(
-      node, listener_,
-      tf_ros::CloudIntakeParams{.topic = p.points_topic,
-                                .target_frame = p.odom_frame,
-                                .robot_base_frame = p.robot_base_frame,
-                                .queue_size = static_cast<std::size_t>(p.filter_queue_size),
-                                .timeout_s = p.filter_timeout_s,
-                                .recent_s = kRecentS},
-      [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
+  if (p.obstacle_source == ObstacleSource::kPoints) {
+    clouds_ = std::make_unique<tf_ros::CloudIntake>(
+        node, listener_,
+        tf_ros::CloudIntakeParams{.topic = p.points_topic,
+                                  .target_frame = p.odom_frame,
+                                  .robot_base_frame = p.robot_base_frame,
+                                  .queue_size = static_cast<std::size_t>(p.filter_queue_size),
+                                  .timeout_s = p.filter_timeout_s,
+                                  .recent_s = kRecentS},
+        [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
+  } else {
+    costmap_sub_ = node.createSubscription(
+        topics::kLocalCostmap,
+        [this](const msg::OccupancyGrid& m, const dds::SampleInfo&) { onCostmap(m); });
+  }
   node.onTimeJump([this](const TimeJump&) { onTimeJump(); });
   node.createTimer(
       std::chrono::duration_cast<Duration>(std::chrono::duration<double>(1.0 / p.rate_hz)),
       [this] { tick(); });
   diagnostics_.add("input " + node.resolveTopic(topics::kPlan.name),
                    [this](DiagnosticStatusBuilder& s) { reportInput(s, plan_, "plan"); });
-  diagnostics_.add("input " + node.resolveTopic(p.points_topic),
-                   [this](DiagnosticStatusBuilder& s) {
-                     clouds_->report(s, p_.diagnostics_period_s);
-                     s.add("points", static_cast<std::uint64_t>(points_odom_.size()));
-                   });
+  if (clouds_) {
+    diagnostics_.add("input " + node.resolveTopic(p.points_topic),
+                     [this](DiagnosticStatusBuilder& s) {
+                       clouds_->report(s, p_.diagnostics_period_s);
+                       s.add("points", static_cast<std::uint64_t>(points_odom_.size()));
+                     });
+  } else {
+    diagnostics_.add("input " + node.resolveTopic(topics::kLocalCostmap.name),
+                     [this](DiagnosticStatusBuilder& s) {
+                       reportInput(s, costmap_in_, "costmap");
+                       s.add("points", static_cast<std::uint64_t>(points_odom_.size()));
+                     });
+  }
   diagnostics_.add("input " + node.resolveTopic(topics::kTrackedObstacles.name),
                    [this](DiagnosticStatusBuilder& s) { reportInput(s, tracks_in_, "tracks"); });
   diagnostics_.add("input " + node.resolveTopic(topics::kOdometryFiltered.name),
                    [this](DiagnosticStatusBuilder& s) { reportInput(s, odom_, "odometry"); });
   diagnostics_.add("control", [this](DiagnosticStatusBuilder& s) { reportLoop(s); });
-  node.log().info("{} at {} Hz in {}: /cmd_vel after the collision monitor", strings_.algorithm,
-                  p.rate_hz, p.odom_frame);
+  node.log().info(
+      "{} at {} Hz{} in {}, obstacles from {}: /cmd_vel after the collision monitor",
+      strings_.algorithm, p.rate_hz, p.cycle_on_points ? " and on fresh points" : "", p.odom_frame,
+      clouds_ ? node.resolveTopic(p.points_topic) : node.resolveTopic(topics::kLocalCostmap.name));
 }
 
 void ControllerNode::onPlan(const msg::Path& m) {
@@ -312,8 +386,47 @@ void ControllerNode::onCloud(const tf_ros::CloudInFrame& in) {
   for (const auto& q : in.cloud.points)
     points_odom_.push_back(T.apply(q.cast<double>()).head<2>());
   points_stamp_ns_ = in.cloud.stamp_ns;
+  onPoints();
+}
+
+void ControllerNode::onCostmap(const msg::OccupancyGrid& m) {
+  ++costmap_in_.received;
+  ++costmap_in_.period;
+  costmap_in_.last_ns = node_.nowNs();
+  fromMsg(m, costmap_msg_);
+  if (!costmap_msg_.valid) {
+    costmap_in_.rejected.note(node_.nowNs(), "size, resolution or origin unusable");
+    return;
+  }
+  geometry::Pose2 T;  // grid frame -> odom, at the costmap's stamp
+  if (costmap_msg_.frame_id != p_.odom_frame) {
+    const auto t =
+        buffer_.lookup(p_.odom_frame, costmap_msg_.frame_id, tf::TimePoint(costmap_msg_.stamp_ns));
+    if (!t.ok()) {
+      costmap_in_.rejected.note(node_.nowNs(), "no transform from '" + costmap_msg_.frame_id +
+                                                   "' to '" + p_.odom_frame +
+                                                   "': " + t.error().message);
+      return;
+    }
+    T = geometry::toPose2(t.value().transform);
+  }
+  const Eigen::Matrix2d R = T.rotation();
+  const Eigen::Vector2d tr = T.translation();
+  points_odom_.clear();
+  for (const auto& q : costmap_msg_.lethal)
+    points_odom_.emplace_back(R * q + tr);
+  points_stamp_ns_ = costmap_msg_.stamp_ns;
+  onPoints();
+}
+
+void ControllerNode::onPoints() {
   have_points_ = true;
   controller_->setObstacles(points_odom_);
+  if (!p_.cycle_on_points) return;
+  // The points reach /cmd_vel now, not at the next tick (up to a period later).
+  ++cycles_on_points_;
+  cycle();
+  last_points_cycle_ns_ = last_tick_ns_;
 }
 
 void ControllerNode::onTracks(const msg::TrackedObstacleArray& m) {
@@ -354,20 +467,35 @@ void ControllerNode::onTimeJump() {
   have_odom_ = false;
   have_points_ = false;
   last_tick_ns_ = 0;
+  last_points_cycle_ns_ = 0;
 }
 
 void ControllerNode::tick() {
+  // Right after a points-triggered cycle the tick would repeat it: the steady rate stays
+  // rate_hz, the points add cycles only when they fall between ticks.
+  if (last_points_cycle_ns_ > 0 &&
+      seconds(node_.nowNs() - last_points_cycle_ns_) < 0.5 / p_.rate_hz) {
+    ++ticks_skipped_;
+    return;
+  }
+  cycle();
+}
+
+void ControllerNode::cycle() {
   const auto started = std::chrono::steady_clock::now();
   const std::int64_t now_ns = node_.nowNs();
+  // A second cycle at the same node time (points and a tick under use_sim_time): no update(0),
+  // the controller's command stands and only the monitor sees the new points.
+  const bool same_time = last_tick_ns_ > 0 && now_ns <= last_tick_ns_;
   const double dt_s = last_tick_ns_ > 0 ? seconds(now_ns - last_tick_ns_) : 1.0 / p_.rate_hz;
-  last_tick_ns_ = now_ns;
+  last_tick_ns_ = std::max(last_tick_ns_, now_ns);
   ++cycles_;
 
   const bool odom_fresh = have_odom_ && seconds(now_ns - odom_ns_) <= p_.odom_timeout_s;
   if (!have_path_) ++zero_no_path_;
   if (have_path_ && !odom_fresh) ++zero_stale_odom_;
   if (have_path_ && odom_fresh) {
-    last_ = controller_->update(dt_s);
+    if (!same_time) last_ = controller_->update(dt_s);
   } else {
     last_ = control::ControlOutput{};
     last_.status = have_path_ ? control::ControlStatus::kNoState : control::ControlStatus::kNoPath;
@@ -397,7 +525,8 @@ void ControllerNode::tick() {
   cmd_pub_->publish(toMsg(cmd));
   last_monitor_.twist = cmd;
 
-  toMsg(last_, last_monitor_, have_path_, age_s, now_ns, strings_, status_msg_);
+  toMsg(last_, last_monitor_, have_path_, age_s, have_points_ ? points_stamp_ns_ : 0, now_ns,
+        strings_, status_msg_);
   status_pub_->publish(status_msg_);
   last_cycle_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
@@ -421,6 +550,8 @@ void ControllerNode::reportInput(DiagnosticStatusBuilder& s, Input& in, const ch
 void ControllerNode::reportLoop(DiagnosticStatusBuilder& s) {
   s.add("algorithm", strings_.algorithm);
   s.add("cycles", cycles_);
+  s.add("cycles_on_points", cycles_on_points_);
+  s.add("ticks_skipped", ticks_skipped_);
   s.add("status", std::string(control::toString(last_.status)));
   s.add("monitor", std::string(control::toString(last_monitor_.state)));
   s.add("monitor_reason", std::string(control::toString(last_monitor_.reason)));

@@ -1,12 +1,17 @@
 // amr_controller (docs/control.md, The amr_controller node): a thin shell around
 // control::makeController and control::CollisionMonitor:
 //  - inputs: /plan (nav_msgs/Path in map, transformed once into odom through tf at the latest
-//    time when it arrives; an empty one stops the controller), /scan_points (tf_ros::CloudIntake
-//    into odom), /tracked_obstacles (odom), /odometry/filtered (pose in odom, body twist);
-//  - a timer at rate_hz runs update(dt) with the measured dt on the node clock, then the
-//    collision monitor on the command and the latest points (in base_footprint now), and
-//    publishes /cmd_vel (zero without a plan, with stale odometry or stale points) and
-//    controller/status;
+//    time when it arrives; an empty one stops the controller), the obstacle points
+//    (obstacle_source: /scan_points through tf_ros::CloudIntake, or the lethal cells of
+//    /local_costmap/costmap, both into odom at their stamp), /tracked_obstacles (odom),
+//    /odometry/filtered (pose in odom, body twist);
+//  - the footprint (controller and monitor) from the URDF's collision shapes, or a polygon
+//    parameter;
+//  - a cycle runs update(dt) with the measured dt on the node clock, then the collision monitor
+//    on the command and the latest points (in base_footprint now), and publishes /cmd_vel (zero
+//    without a plan, with stale odometry or stale points) and controller/status. Cycles run on
+//    a timer at rate_hz and, for latency, as soon as fresh points arrive (cycle_on_points); the
+//    timer skips a tick that comes less than half a period after such a cycle;
 //  - /diagnostics: per input its rate and what was refused, and the control loop.
 #pragma once
 
@@ -29,16 +34,24 @@
 
 namespace amr::controller_node {
 
+enum class ObstacleSource : std::uint8_t { kPoints, kCostmap };
+
 class ControllerNode {
  public:
   struct Params {
     std::string odom_frame = "odom";  // the controller works in it
     std::string robot_base_frame = "base_footprint";
     double rate_hz = 20.0;
+    bool cycle_on_points = true;  // a cycle as soon as fresh obstacle points arrive, too
     double odom_timeout_s = 0.5;  // older /odometry/filtered: zero command
     control::ControllerConfig controller;
     control::CollisionMonitorParams monitor;
+    ObstacleSource obstacle_source = ObstacleSource::kPoints;
     std::string points_topic = "scan_points";
+    // The footprint (controller and monitor): the polygon if given, else the URDF's.
+    std::string robot_description_file = "config/robot/scout_mini.urdf";
+    std::vector<std::string> footprint_links;  // empty: every link's collision shapes
+    std::vector<double> footprint;             // [x0, y0, x1, y1, ...] m; empty: from the URDF
     std::int32_t filter_queue_size = 10;
     double filter_timeout_s = 0.3;
     double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
@@ -60,10 +73,13 @@ class ControllerNode {
 
   void onPlan(const msg::Path& m);
   void onCloud(const tf_ros::CloudInFrame& in);
+  void onCostmap(const msg::OccupancyGrid& m);
+  void onPoints();  // after points_odom_ changed
   void onTracks(const msg::TrackedObstacleArray& m);
   void onOdom(const msg::Odometry& m);
   void onTimeJump();
   void tick();
+  void cycle();
   void reportInput(DiagnosticStatusBuilder& s, Input& in, const char* what);
   void reportLoop(DiagnosticStatusBuilder& s);
 
@@ -85,16 +101,21 @@ class ControllerNode {
   geometry::Pose2 pose_;
   std::int64_t odom_ns_ = 0;  // node clock when the last odometry came
   bool have_odom_ = false;
-  std::int64_t last_tick_ns_ = 0;
+  std::int64_t last_tick_ns_ = 0;          // node clock of the last cycle, either trigger
+  std::int64_t last_points_cycle_ns_ = 0;  // ... of the last one the points triggered
+  CostmapInput costmap_msg_;               // reused
   bool halted_ = true;  // the last cycle sent zero for lack of a plan or odometry
 
   Input plan_;
   Input clouds_in_;
+  Input costmap_in_;
   Input tracks_in_;
   Input odom_;
 
   // Loop.
   std::uint64_t cycles_ = 0;
+  std::uint64_t cycles_on_points_ = 0;
+  std::uint64_t ticks_skipped_ = 0;  // right after a points-triggered cycle
   std::uint64_t stopped_by_monitor_ = 0;
   std::uint64_t slowed_by_monitor_ = 0;
   std::uint64_t zero_no_path_ = 0;
@@ -108,6 +129,7 @@ class ControllerNode {
   msg::ControllerStatus status_msg_{};
 
   std::unique_ptr<tf_ros::CloudIntake> clouds_;
+  std::shared_ptr<dds::Subscription<msg::OccupancyGrid>> costmap_sub_;
   std::shared_ptr<dds::Subscription<msg::Path>> plan_sub_;
   std::shared_ptr<dds::Subscription<msg::TrackedObstacleArray>> tracks_sub_;
   std::shared_ptr<dds::Subscription<msg::Odometry>> odom_sub_;

@@ -56,6 +56,41 @@ inline OdomInput fromMsg(const msg::Odometry& m) {
   return o;
 }
 
+/// nav_msgs/OccupancyGrid (the local costmap) as the centres of its lethal cells (100), in the
+/// grid's frame. `valid` is false for a grid whose size, resolution or origin cannot be used.
+struct CostmapInput {
+  std::string frame_id;
+  std::int64_t stamp_ns = 0;
+  std::vector<Eigen::Vector2d> lethal;
+  bool valid = false;
+};
+
+inline void fromMsg(const msg::OccupancyGrid& m, CostmapInput& out) {
+  constexpr std::int8_t kLethal = 100;  // Nav2's translation of LETHAL_OBSTACLE
+  out.frame_id = std::string(dds::view(m.header.frame_id));
+  out.stamp_ns = toNanoseconds(m.header.stamp);
+  out.lethal.clear();
+  const auto data = dds::view(m.data);
+  const double res = m.info.resolution;
+  const auto& o = m.info.origin;
+  const double yaw = tf_ros::yawFromQuaternionMsg(o.orientation);
+  const std::size_t w = m.info.width;
+  out.valid = std::isfinite(res) && res > 0.0 && std::isfinite(yaw) &&
+              std::isfinite(o.position.x) && std::isfinite(o.position.y) &&
+              data.size() == w * static_cast<std::size_t>(m.info.height);
+  if (!out.valid) return;
+  const geometry::Pose2 origin{o.position.x, o.position.y, yaw};
+  const Eigen::Matrix2d R = origin.rotation();
+  const Eigen::Vector2d t = origin.translation();
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (data[i] != kLethal) continue;
+    const std::size_t row = i / w;  // cells are row-major from the origin
+    const Eigen::Vector2d cell((static_cast<double>(i % w) + 0.5) * res,
+                               (static_cast<double>(row) + 0.5) * res);
+    out.lethal.emplace_back(R * cell + t);
+  }
+}
+
 /// amr_msgs/TrackedObstacleArray as tracks (position, velocity, radius, moving).
 inline std::string fromMsg(const msg::TrackedObstacleArray& m,
                            std::vector<perception::Track>& out) {
@@ -132,10 +167,11 @@ struct StatusStrings {
   std::string monitor_reason;
 };
 
-/// amr_msgs/ControllerStatus of one cycle. `have_path`: distances are -1 without one.
+/// amr_msgs/ControllerStatus of one cycle. `have_path`: distances are -1 without one;
+/// `points_stamp_ns`: the stamp of the points the cycle used (0: none yet).
 inline void toMsg(const control::ControlOutput& c, const control::MonitorResult& m, bool have_path,
-                  double points_age_s, std::int64_t stamp_ns, StatusStrings& strings,
-                  msg::ControllerStatus& out) {
+                  double points_age_s, std::int64_t points_stamp_ns, std::int64_t stamp_ns,
+                  StatusStrings& strings, msg::ControllerStatus& out) {
   out = msg::ControllerStatus{};
   out.header.stamp = toTimeMsg(stamp_ns);
   dds::borrow(out.header.frame_id, strings.frame_id);
@@ -168,6 +204,7 @@ inline void toMsg(const control::ControlOutput& c, const control::MonitorResult&
   out.speed_scale = c.speed_scale;
   out.escapes = c.escapes;
   out.points_age_s = points_age_s;
+  out.points_stamp = toTimeMsg(points_stamp_ns);
 }
 
 }  // namespace amr::controller_node

@@ -3,6 +3,6 @@
 amr_add_test(test_controller_node
   SOURCES test_controller_node.cpp
   DEPS amr::amr_runtime
-  TIMEOUT 120)
+  TIMEOUT 240)
 target_include_directories(test_controller_node PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_controller_node amr_controller)

@@ -8,6 +8,11 @@
 //    (collision_ahead); the field's repulsion is off (dapf.eta_x 0), so only the monitor stops it;
 //  - no cloud for longer than monitor.max_age_s: zero, stale_data;
 //  - an empty /plan: zero, NO_PATH;
+//  - the footprint: from the URDF by default; a longer polygon parameter makes the monitor stop
+//    for a point ahead that the URDF's footprint passes;
+//  - obstacle_source:=costmap: the lethal cells of /local_costmap/costmap (in odom, or in map
+//    through tf) stop the robot, inscribed cells (99) do not;
+//  - cycle_on_points: at rate_hz 1 every cloud still makes a cycle (its stamp in the status);
 //  - bad parameters (unknown key, algorithm:=foo): exit code 2.
 #include <gtest/gtest.h>
 
@@ -19,6 +24,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,6 +60,8 @@ struct Status {
   std::uint8_t monitor_state = 255;
   double local_goal_x = NAN, local_goal_y = NAN, distance_remaining_m = NAN;
   double cmd_vx = NAN;
+  double clearance_m = NAN;
+  std::int64_t points_stamp_ns = -1;
 };
 
 struct Diag {
@@ -78,6 +86,7 @@ class Rig {
     odom_pub_ = node->createPublisher(amr::topics::kOdometryFiltered);
     plan_pub_ = node->createPublisher(amr::topics::kPlan);
     cloud_pub_ = node->createPublisher(amr::topics::kScanPoints);
+    costmap_pub_ = node->createPublisher(amr::topics::kLocalCostmap);
     cmd_sub_ = node->createSubscription(
         amr::topics::kCmdVel, [this](const amr::msg::Twist& m, const amr::dds::SampleInfo&) {
           cmd = m;
@@ -96,6 +105,9 @@ class Rig {
           s.local_goal_y = m.local_goal.y;
           s.distance_remaining_m = m.distance_remaining_m;
           s.cmd_vx = m.cmd_vel.linear.x;
+          s.clearance_m = m.clearance_m;
+          s.points_stamp_ns = amr::toNanoseconds(m.points_stamp);
+          points_stamps.insert(s.points_stamp_ns);
           status = s;
           ++statuses;
         });
@@ -116,9 +128,11 @@ class Rig {
         });
   }
 
-  bool matched() const {
+  // `costmap`: the node reads /local_costmap/costmap instead of /scan_points.
+  bool matched(bool costmap = false) const {
     return tf_static_pub_->matchedCount() > 0 && odom_pub_->matchedCount() > 0 &&
-           plan_pub_->matchedCount() > 0 && cloud_pub_->matchedCount() > 0 &&
+           plan_pub_->matchedCount() > 0 &&
+           (costmap ? costmap_pub_->matchedCount() : cloud_pub_->matchedCount()) > 0 &&
            cmd_sub_->publisherCount() > 0 && status_sub_->publisherCount() > 0;
   }
 
@@ -183,6 +197,32 @@ class Rig {
     amr::dds::borrow(m.data, bytes_);
     m.is_dense = true;
     cloud_pub_->publish(m);
+    cloud_stamps.insert(amr::toNanoseconds(m.header.stamp));
+  }
+
+  // A 2 m x 2 m local costmap at 0.05 m around the robot in `costmap_frame` (odom, or map: the
+  // map -> odom offset added), free but for one cell of `costmap_value` whose centre is
+  // `ahead_m` in front of the robot's centre (none when ahead_m is 0).
+  void sendCostmap() {
+    constexpr int kCells = 40;
+    constexpr double kRes = 0.05;
+    const bool in_map = costmap_frame == "map";
+    const double ox = (in_map ? kMapToOdomX : 0.0) + x + ahead_m - 0.5 * kRes - 20 * kRes;
+    const double oy = (in_map ? kMapToOdomY : 0.0) + y - 0.5 * kRes - 20 * kRes;
+    grid_.assign(kCells * kCells, 0);
+    if (ahead_m > 0.0) grid_[20 * kCells + 20] = costmap_value;
+    amr::msg::OccupancyGrid m{};
+    m.header.stamp = node->now();
+    amr::dds::borrow(m.header.frame_id, costmap_frame);
+    m.info.resolution = static_cast<float>(kRes);
+    m.info.width = kCells;
+    m.info.height = kCells;
+    m.info.origin.position.x = ox;
+    m.info.origin.position.y = oy;
+    m.info.origin.orientation.w = 1.0;
+    amr::dds::borrow(m.data, grid_);
+    costmap_pub_->publish(m);
+    cloud_stamps.insert(amr::toNanoseconds(m.header.stamp));
   }
 
   // One 20 ms step of the kinematic robot under the last /cmd_vel, then its odometry; a cloud
@@ -204,12 +244,15 @@ class Rig {
     o.pose.pose.orientation.w = std::cos(yaw / 2.0);
     o.twist.twist = cmd;
     odom_pub_->publish(o);
-    if (clouds_on && ++step_count_ % 5 == 0) {
-      std::vector<std::array<float, 3>> pts{
-          {static_cast<float>(x - 4.0), static_cast<float>(y), 0.2F}};
-      if (ahead_m > 0.0)
-        pts.push_back({static_cast<float>(x + ahead_m), static_cast<float>(y), 0.2F});
-      sendCloud(pts);
+    if (++step_count_ % 5 == 0) {
+      if (clouds_on) {
+        std::vector<std::array<float, 3>> pts{
+            {static_cast<float>(x - 4.0), static_cast<float>(y), 0.2F}};
+        if (ahead_m > 0.0)
+          pts.push_back({static_cast<float>(x + ahead_m), static_cast<float>(y), 0.2F});
+        sendCloud(pts);
+      }
+      if (costmap_on) sendCostmap();
     }
     const auto end = Clock::now() + 20ms;
     while (Clock::now() < end)
@@ -237,6 +280,11 @@ class Rig {
   double x = 0.0, y = 0.0, yaw = 0.0;  // the robot in odom
   bool clouds_on = true;
   double ahead_m = 0.0;  // the obstacle point in front of the centre; 0: none
+  bool costmap_on = false;
+  std::string costmap_frame = "odom";
+  std::int8_t costmap_value = 100;       // lethal
+  std::set<std::int64_t> cloud_stamps;   // of every cloud and costmap sent
+  std::set<std::int64_t> points_stamps;  // in the statuses
 
  private:
   std::string map_ = "map", odom_ = "odom", base_ = "base_footprint", plan_frame_ = "map";
@@ -244,11 +292,13 @@ class Rig {
   std::vector<amr::msg::PoseStamped> poses_;
   std::vector<amr::msg::PointField> fields_;
   std::vector<std::uint8_t> bytes_;
+  std::vector<std::int8_t> grid_;
   std::uint64_t step_count_ = 0;
   std::shared_ptr<amr::dds::Publisher<amr::msg::TFMessage>> tf_static_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::Odometry>> odom_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::Path>> plan_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::OccupancyGrid>> costmap_pub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::Twist>> cmd_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerStatus>> status_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::DiagnosticArray>> diag_sub_;
@@ -295,6 +345,8 @@ TEST(ControllerNode, FollowsThePlanMonitorStopsStaleCloudsAndEmptyPlanGiveZero) 
   EXPECT_NEAR(rig.status.local_goal_y, 0.0, 0.02);
   EXPECT_NEAR(rig.status.local_goal_x, rig.x + kLocalGoalDistance, 0.1) << "robot at " << rig.x;
   EXPECT_NEAR(rig.status.distance_remaining_m, 10.0 - rig.x, 0.1);
+  // The status names the stamp of the cloud its cycle used.
+  EXPECT_EQ(rig.cloud_stamps.count(rig.status.points_stamp_ns), 1U) << rig.status.points_stamp_ns;
 
   // A point in the stop zone right in front (0.03 m beyond the front edge; stop margin 0.05).
   rig.ahead_m = kFrontM + 0.03;
@@ -365,6 +417,135 @@ TEST(ControllerNode, AlgorithmParameterPicksDwa) {
   EXPECT_LE(rig.cmd.linear.x, kMaxSpeed + 1e-9);
 }
 
+// Starts the controller's rig: matched, the static tf, then the straight plan, followed until
+// vx > 0.3 m/s.
+void startFollowing(Rig& rig, ChildProcess& node, bool costmap = false) {
+  ASSERT_TRUE(amr::test::spinUntil(
+      *rig.node, [&] { return rig.matched(costmap); }, 20s))
+      << node.output();
+  rig.sendStaticTf();
+  rig.runFor(300ms);
+  rig.sendPlan(false);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.3; }, 5s))
+      << "vx " << rig.cmd.linear.x << " status " << rig.status.status_name << "\n"
+      << node.output();
+}
+
+// A point carried 0.8 m in front of the URDF's footprint (front edge 0.371 m): out of reach of
+// the monitor's zones within its 1 s horizon at 0.5 m/s, never slowed or stopped. A polygon
+// reaching 0.6 m further forward is 0.2 m from it: the controller slows for the clearance, but
+// the monitor's stop zone meets the point within the horizon, and it stops.
+TEST(ControllerNode, FootprintFromTheUrdfOrThePolygonDecidesWhatTheMonitorStops) {
+  struct Seen {
+    std::uint64_t stops = 0, slows = 0;
+    double clearance_m = NAN;
+  };
+  const auto run = [](const std::vector<std::string>& extra) {
+    Rig rig;
+    Seen seen;
+    std::vector<std::string> args{"--name",        "controller",
+                                  "--params-file", source("config/params/controller.yaml"),
+                                  "--param",       "dapf.eta_x:=0.0"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    ChildProcess node(bin("amr_controller"), args);
+    startFollowing(rig, node);
+    if (::testing::Test::HasFatalFailure()) return seen;
+    rig.ahead_m = kFrontM + 0.8;
+    rig.runFor(300ms);
+    const std::uint64_t first = rig.statuses;
+    rig.runUntil(
+        [&] {
+          seen.stops += rig.status.monitor_state == C::MONITOR_STOP ? 1 : 0;
+          seen.slows += rig.status.monitor_state == C::MONITOR_SLOW ? 1 : 0;
+          return false;
+        },
+        1500ms);
+    seen.clearance_m = rig.status.clearance_m;
+    EXPECT_GT(rig.statuses, first + 10) << node.output();
+    EXPECT_FALSE(node.wait(0ms).has_value()) << node.output();
+    return seen;
+  };
+  const Seen urdf = run({});
+  EXPECT_NEAR(urdf.clearance_m, 0.8, 0.02) << "the URDF's front edge";
+  EXPECT_EQ(urdf.stops, 0U);
+  EXPECT_EQ(urdf.slows, 0U);
+  const Seen longer =
+      run({"--param", "footprint:=[-0.371, -0.285, 0.971, -0.285, 0.971, 0.285, -0.371, 0.285]"});
+  EXPECT_NEAR(longer.clearance_m, 0.2, 0.02) << "the polygon's front edge";
+  EXPECT_GT(longer.stops, 20U) << longer.slows << " slowed";
+}
+
+TEST(ControllerNode, CostmapLethalCellsAreTheObstaclePoints) {
+  Rig rig;
+  rig.clouds_on = false;
+  rig.costmap_on = true;
+  ChildProcess node(
+      bin("amr_controller"),
+      {"--name", "controller", "--params-file", source("config/params/controller.yaml"), "--param",
+       "dapf.eta_x:=0.0", "--param", "obstacle_source:=costmap"});
+  startFollowing(rig, node, true);
+  if (HasFatalFailure()) return;
+  EXPECT_EQ(rig.cloud_stamps.count(rig.status.points_stamp_ns), 1U) << "a costmap's stamp";
+
+  // A lethal cell in the stop zone in front (in odom): stopped.
+  rig.ahead_m = kFrontM + 0.03;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_state == C::MONITOR_STOP; }, 2s))
+      << node.output();
+  rig.runFor(300ms);
+  EXPECT_TRUE(isZero(rig.cmd)) << rig.cmd.linear.x;
+  EXPECT_EQ(rig.status.monitor_reason, "collision_ahead");
+
+  // Inscribed (99), not lethal: not an obstacle point, moving again.
+  rig.costmap_value = 99;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.1; }, 3s)) << node.output();
+  rig.runFor(300ms);
+  EXPECT_NE(rig.status.monitor_state, C::MONITOR_STOP);
+
+  // The same lethal cell in a costmap in map: through tf map -> odom, stopped again.
+  rig.costmap_value = 100;
+  rig.costmap_frame = "map";
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_state == C::MONITOR_STOP; }, 2s))
+      << node.output();
+  rig.runFor(300ms);
+  EXPECT_TRUE(isZero(rig.cmd)) << rig.cmd.linear.x;
+  EXPECT_EQ(rig.status.monitor_reason, "collision_ahead");
+
+  // No costmap for longer than max_age_s: stale, as with clouds.
+  rig.costmap_on = false;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_reason == "stale_data"; }, 2s))
+      << node.output();
+  ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
+}
+
+// rate_hz 1: the timer alone would make about one cycle a second; each cloud (10 Hz) makes one.
+TEST(ControllerNode, FreshPointsRunACycleBetweenTicks) {
+  const auto distinctStamps = [](bool on) {
+    Rig rig;
+    ChildProcess node(bin("amr_controller"),
+                      {"--name", "controller", "--param", "rate_hz:=1.0", "--param",
+                       std::string("cycle_on_points:=") + (on ? "true" : "false")});
+    EXPECT_TRUE(amr::test::spinUntil(
+        *rig.node, [&] { return rig.matched(); }, 20s))
+        << node.output();
+    rig.sendStaticTf();
+    rig.runFor(500ms);
+    rig.points_stamps.clear();
+    rig.cloud_stamps.clear();
+    rig.runFor(2000ms);
+    std::size_t used = 0;  // clouds of the window whose stamp a status carried
+    for (const auto t : rig.cloud_stamps)
+      used += rig.points_stamps.count(t);
+    EXPECT_FALSE(node.wait(0ms).has_value()) << node.output();
+    return std::make_pair(used, rig.cloud_stamps.size());
+  };
+  const auto [used_on, sent_on] = distinctStamps(true);
+  EXPECT_GE(sent_on, 15U);
+  EXPECT_GE(used_on + 1, sent_on) << "every cloud (but the last, maybe) made a cycle";
+  const auto [used_off, sent_off] = distinctStamps(false);
+  EXPECT_GE(sent_off, 15U);
+  EXPECT_LE(used_off, 4U) << "timer only: about one cycle a second";
+}
+
 TEST(ControllerNode, BadParametersExitTwo) {
   amr::test::useOwnDomain();
   {
@@ -380,6 +561,22 @@ TEST(ControllerNode, BadParametersExitTwo) {
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 2) << node.output();
     EXPECT_NE(node.output().find("foo"), std::string::npos) << node.output();
+  }
+  {
+    // A footprint of two points, and a URDF that is not there.
+    ChildProcess node(bin("amr_controller"), {"--param", "footprint:=[0.0, 0.0, 1.0, 0.0]"});
+    const auto code = node.wait(20s);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2) << node.output();
+    EXPECT_NE(node.output().find("footprint"), std::string::npos) << node.output();
+  }
+  {
+    ChildProcess node(bin("amr_controller"),
+                      {"--param", "robot_description_file:=/nonexistent/robot.urdf"});
+    const auto code = node.wait(20s);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2) << node.output();
+    EXPECT_NE(node.output().find("robot_description_file"), std::string::npos) << node.output();
   }
   {
     // A cross-field error (validate()): the slow-down zone inside the stop zone.
