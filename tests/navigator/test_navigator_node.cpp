@@ -4,13 +4,16 @@
 // SUCCEEDED when the controller reports goal reached (a stale goal_reached does not count); a
 // goal the planner rejects is REJECTED with its reason; preemption and cancel; stuck -> the
 // recoveries (the local-costmap clear request, the rotation on /cmd_vel) and a replan each, then
-// FAILED when they are exhausted; a late subscriber sees the latched status; a NaN goal is
-// rejected and counted; `amr goal --wait` against the real navigator exits 0 and 4.
+// FAILED when they are exhausted; the back-off and the wait see /scan_points and the tracks; a late
+// subscriber sees the latched status; a NaN goal is rejected and counted; `amr goal --wait` against
+// the real navigator exits 0 and 4.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -75,6 +78,10 @@ class Peers {
     planner_pub_ = node->createPublisher(amr::topics::kPlannerStatus);
     controller_pub_ = node->createPublisher(amr::topics::kControllerStatus);
     odom_pub_ = node->createPublisher(amr::topics::kOdometryFiltered);
+    cloud_pub_ = node->createPublisher(amr::topics::kScanPoints);
+    tracks_pub_ = node->createPublisher(amr::topics::kTrackedObstacles);
+    tf_pub_ = node->createPublisher(amr::topics::kTfStatic);
+    publishTf();
     // Deeper than the catalogue's keep-last-1 reader: the test sees every status of a burst
     // (ACCEPTED and PLANNING go out back to back).
     amr::dds::Qos status_qos = amr::topics::kNavigationStatus.qos.reader;
@@ -195,6 +202,10 @@ class Peers {
   std::map<std::string, std::map<std::string, std::string>> diagnostics;
   double yaw = 0.0;  // the robot's, integrated from /cmd_vel
   double x = 0.0;
+  // A static point at odom (obstacle_x, 0) on /scan_points (base_footprint) at 10 Hz, while set.
+  std::optional<double> obstacle_x;
+  // A moving track 1 m ahead of the robot on /tracked_obstacles (odom) at 10 Hz, while set.
+  bool track = false;
 
  private:
   struct Goal {
@@ -219,6 +230,59 @@ class Peers {
     m.target.pose.orientation.z = std::sin(goal_.yaw / 2.0);
     m.target.pose.orientation.w = std::cos(goal_.yaw / 2.0);
     goal_pub_->publish(m);
+  }
+
+  // odom -> base_footprint, so the navigator's cloud intake knows the robot's frame.
+  void publishTf() {
+    amr::msg::TransformStamped t{};
+    t.header.stamp = amr::toTimeMsg(1);
+    amr::dds::borrow(t.header.frame_id, odom_);
+    amr::dds::borrow(t.child_frame_id, base_);
+    t.transform.rotation.w = 1.0;
+    amr::msg::TFMessage m{};
+    amr::dds::borrow(m.transforms, &t, 1);
+    tf_pub_->publish(m);
+  }
+
+  void publishObstacles() {
+    const std::int64_t now = node->nowNs();
+    if (obstacle_x) {
+      cloud_xyz_ = {static_cast<float>(*obstacle_x - x), 0.0F, 0.2F};  // the robot does not turn
+      fields_.assign(3, amr::msg::PointField{});
+      for (std::size_t i = 0; i < 3; ++i) {
+        amr::dds::borrow(fields_[i].name, field_names_[i]);
+        fields_[i].offset = static_cast<std::uint32_t>(4 * i);
+        fields_[i].datatype = amr::msg::PointFieldConstants::FLOAT32;
+        fields_[i].count = 1;
+      }
+      amr::msg::PointCloud2 c{};
+      c.header.stamp = amr::toTimeMsg(now);
+      amr::dds::borrow(c.header.frame_id, base_);
+      c.height = 1;
+      c.width = 1;
+      amr::dds::borrow(c.fields, fields_.data(), fields_.size());
+      c.point_step = 12;
+      c.row_step = 12;
+      cloud_bytes_.resize(12);
+      std::memcpy(cloud_bytes_.data(), cloud_xyz_.data(), 12);
+      amr::dds::borrow(c.data, cloud_bytes_);
+      c.is_dense = true;
+      cloud_pub_->publish(c);
+    }
+    if (track) {
+      amr::msg::TrackedObstacle o{};
+      o.id = 7;
+      o.pose.position.x = x + 1.0;
+      o.pose.orientation.w = 1.0;
+      o.velocity.x = -0.5;
+      o.radius = 0.3;
+      o.moving = true;
+      amr::msg::TrackedObstacleArray a{};
+      a.header.stamp = amr::toTimeMsg(now);
+      amr::dds::borrow(a.header.frame_id, odom_);
+      amr::dds::borrow(a.obstacles, &o, 1);
+      tracks_pub_->publish(a);
+    }
   }
 
   void onPlannerGoal(const amr::msg::PlannerGoal& m) {
@@ -267,6 +331,7 @@ class Peers {
     o.pose.pose.orientation.z = std::sin(yaw / 2.0);
     o.pose.pose.orientation.w = std::cos(yaw / 2.0);
     odom_pub_->publish(o);
+    if (++ticks_ % 5 == 0) publishObstacles();
     if (!controller) return;
     amr::msg::ControllerStatus c{};
     c.header.stamp =
@@ -278,6 +343,11 @@ class Peers {
   }
 
   std::string client_ = "navigator test", map_ = "map", odom_ = "odom", base_ = "base_footprint";
+  std::vector<std::string> field_names_{"x", "y", "z"};
+  std::vector<amr::msg::PointField> fields_;
+  std::array<float, 3> cloud_xyz_{};
+  std::vector<std::uint8_t> cloud_bytes_;
+  int ticks_ = 0;
   Goal goal_;
   bool repeat_until_ack_ = false;
   Clock::time_point last_repeat_;
@@ -286,6 +356,9 @@ class Peers {
   std::shared_ptr<amr::dds::Publisher<amr::msg::PlannerStatus>> planner_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::ControllerStatus>> controller_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::Odometry>> odom_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::TrackedObstacleArray>> tracks_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::TFMessage>> tf_pub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::NavigationStatus>> status_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::PlannerGoal>> planner_goal_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerEnable>> enable_sub_;
@@ -478,6 +551,40 @@ TEST(NavigatorNode, StuckRunsTheRecoveriesWithReplansThenFails) {
   ASSERT_TRUE(peers.spinUntil([&] { return peers.diag("goals", "recoveries_run") == 2; }))
       << nav.output();
   EXPECT_EQ(peers.diag("goals", "costmap_clears"), 1);
+  nav.signal(SIGINT);
+  EXPECT_EQ(nav.wait(10s), 0) << nav.output();
+}
+
+// The recoveries see the obstacles: the back-off stops short of a point behind the robot
+// (/scan_points), the wait holds while a moving track is near (/tracked_obstacles, odom).
+TEST(NavigatorNode, BackOffStopsAtAPointBehindAndWaitHoldsForAMovingTrack) {
+  Peers peers;
+  ChildProcess nav(bin("amr_navigator"),
+                   navigatorArgs({"--param", "recoveries:=[back_off, wait]", "--param",
+                                  "max_recoveries:=2", "--param", "wait.max_wait_s:=1.0"}));
+  // Rear edge 0.31 m behind base_footprint, clearance 0.05 m: 0.1 m to go before the point.
+  peers.obstacle_x = -0.46;
+  peers.track = true;
+  peers.sendGoal("blocked", 5.0, 0.0);
+  ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("blocked", S::FOLLOWING); }))
+      << nav.output();
+  peers.controller = K::STUCK;
+  ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("blocked", S::FAILED); }, 20s))
+      << nav.output();
+  EXPECT_EQ(peers.last("blocked").reason, "the controller is stuck (after 2 recoveries)");
+  // Straight back, and only about 0.1 m of the 0.3 m.
+  double min_vx = 0.0;
+  for (const auto& c : peers.cmds) {
+    EXPECT_LE(c.vx, 0.0);
+    EXPECT_DOUBLE_EQ(c.vy, 0.0);
+    EXPECT_DOUBLE_EQ(c.wz, 0.0);
+    min_vx = std::min(min_vx, c.vx);
+  }
+  EXPECT_LT(min_vx, -0.02);
+  EXPECT_NEAR(peers.x, -0.1, 0.03);
+  const std::string out = nav.output();
+  EXPECT_NE(out.find("recovery back_off failed: stopped after"), std::string::npos) << out;
+  EXPECT_NE(out.find("recovery wait failed"), std::string::npos) << out;
   nav.signal(SIGINT);
   EXPECT_EQ(nav.wait(10s), 0) << nav.output();
 }
