@@ -1,13 +1,17 @@
 // The simulated graph as child processes, for the process tests that run the stack beside the
-// simulator (costmap, mapping, planner, and the controller and navigator next): one place that
-// knows each node's parameters file and the arguments a simulated run needs.
+// simulator (costmaps, mapping, tracker, planner, controller): one place that knows each node's
+// parameters file and the arguments a simulated run needs, and how the graph is stopped.
 #pragma once
 
+#include <signal.h>
+
+#include <chrono>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "clean_exit.hpp"
 #include "process.hpp"
 
 namespace amr::test {
@@ -26,7 +30,11 @@ struct SimGraphOptions {
   double initial_std_xy_m = 0.05;
   std::vector<std::string> mapping_args;  // more amr_mapping arguments
   bool global_costmap = false;
+  bool local_costmap = false;     // config/params/local_costmap.yaml (odom, rolling window)
+  bool obstacle_tracker = false;  // config/params/obstacle_tracker.yaml
   bool planner = false;
+  bool controller = false;                   // config/params/controller.yaml
+  std::vector<std::string> controller_args;  // more amr_controller arguments
 };
 
 class SimGraph {
@@ -72,13 +80,47 @@ class SimGraph {
             with({"--name", "global_costmap", "--params-file",
                   src("config/params/global_costmap.yaml")},
                  sim_time));
+    if (o.local_costmap)
+      start("local_costmap", "amr_costmap",
+            with({"--name", "local_costmap", "--params-file",
+                  src("config/params/local_costmap.yaml")},
+                 sim_time));
+    if (o.obstacle_tracker)
+      start("obstacle_tracker", "amr_obstacle_tracker",
+            with({"--name", "obstacle_tracker", "--params-file",
+                  src("config/params/obstacle_tracker.yaml")},
+                 sim_time));
     if (o.planner)
       start("planner", "amr_planner",
             with({"--name", "planner", "--params-file", src("config/params/planner.yaml")},
                  sim_time));
+    if (o.controller)
+      start(
+          "controller", "amr_controller",
+          with(with({"--name", "controller", "--params-file", src("config/params/controller.yaml")},
+                    sim_time),
+               o.controller_args));
   }
 
   ChildProcess& simulator() { return *processes_.front().second; }
+  // The process started as `name` (e.g. "controller"), or null.
+  ChildProcess* process(const std::string& name) {
+    for (auto& [n, p] : processes_)
+      if (n == name) return p.get();
+    return nullptr;
+  }
+  std::vector<NamedProcess> processes() {
+    std::vector<NamedProcess> out;
+    for (auto& [n, p] : processes_)
+      out.push_back({n, p.get()});
+    return out;
+  }
+  // Stops every node with `sig` at once (as `amr launch` does) and waits up to `timeout` for all
+  // of them: how each ended (clean_exit.hpp).
+  std::vector<ExitReport> stop(int sig = SIGINT,
+                               std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+    return stopAll(processes(), sig, timeout);
+  }
   // Every process's output, each under "--- <name>".
   std::string output() const {
     std::string out;

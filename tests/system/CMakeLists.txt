@@ -1,0 +1,20 @@
+# System tests: the whole navigation graph as processes over DDS on loopback (own domain), the
+# simulator in the robot's place (issue 15's process test, issue 16's clean exit). Label
+# "system": one goal on corridor_static takes about 70 s of wall time at real time.
+amr_add_test(test_system_navigation
+  SOURCES test_system_navigation.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 300
+  LABELS system)
+target_include_directories(test_system_navigation PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_system_navigation amr_simulator amr_robot_state_publisher amr_odom_fusion
+  amr_scan_fusion amr_mapping amr_costmap_node amr_obstacle_tracker amr_planner amr_controller)
+
+# The clean-exit helpers (tests/common/clean_exit.hpp) against a node stopped with SIGINT and one
+# killed with SIGKILL, so the system tests' exit checks are known to fail when they should.
+amr_add_test(test_clean_exit
+  SOURCES test_clean_exit.cpp
+  DEPS amr::amr_runtime
+  TIMEOUT 60)
+target_include_directories(test_clean_exit PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_clean_exit amr_scan_monitor)
