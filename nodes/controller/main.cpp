@@ -5,6 +5,7 @@
 int main(int argc, char** argv) {
   return amr::runNode<amr::controller_node::ControllerNode>(
       argc, argv, "controller",
-      "local controller (DAPF, APF or DWA) with a collision monitor: /plan, /scan_points, "
-      "/tracked_obstacles, /odometry/filtered -> /cmd_vel and controller/status");
+      "local controller (DAPF, APF or DWA) with a collision monitor: /plan, /scan_points (or "
+      "/local_costmap/costmap), /tracked_obstacles, /odometry/filtered -> /cmd_vel and "
+      "controller/status");
 }
