@@ -1,5 +1,6 @@
 #include "navigator_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -301,21 +302,22 @@ void NavigatorNode::apply(const navigation::NavigatorOutput& out) {
     }
     publishStatus(s);
   }
+  // A recovery starting (the clear_costmap one may end and ask for the replan in this same
+  // output) and a goal ending both take the path away at its source: the planner's goal is
+  // cleared, so the planner publishes no /plan until the next request, and one empty /plan
+  // stops a controller that does not read controller/enable.
+  const bool recovery_starts =
+      std::any_of(out.publish.begin(), out.publish.end(),
+                  [](const navigation::Status& s) { return s.state == GoalState::kRecovering; });
+  if ((recovery_starts || out.plan == navigation::PlanCommand::kClear) &&
+      !last_request_id_.empty()) {
+    clearPlan(now);
+  }
   if (out.plan == navigation::PlanCommand::kSend) {
     plan_request_ = out.plan_request;
     last_request_id_ = plan_request_.request_id;
     toMsg(plan_request_, now, planner_goal_msg_);
     planner_goal_pub_->publish(planner_goal_msg_);
-  } else if (out.plan == navigation::PlanCommand::kClear && !last_request_id_.empty()) {
-    plan_request_ = navigation::PlanRequest{};
-    plan_request_.request_id = last_request_id_;
-    toCancelMsg(plan_request_.request_id, now, planner_goal_msg_);
-    planner_goal_pub_->publish(planner_goal_msg_);
-    // The planner publishes no plan for a cleared goal: this empty one is the last on /plan, so
-    // a controller that does not read controller/enable stops too (docs/control.md).
-    emptyPath(navigator_.params().global_frame, now, empty_path_);
-    plan_pub_->publish(empty_path_);
-    last_request_id_.clear();
   }
   EnableState e;
   if (out.controller_enabled) {
@@ -338,6 +340,17 @@ void NavigatorNode::apply(const navigation::NavigatorOutput& out) {
     clear_pub_->publish(clear_msg_);
   }
   status_ = out.status;
+}
+
+void NavigatorNode::clearPlan(std::int64_t now_ns) {
+  plan_request_ = navigation::PlanRequest{};
+  plan_request_.request_id = last_request_id_;
+  toCancelMsg(plan_request_.request_id, now_ns, planner_goal_msg_);
+  planner_goal_pub_->publish(planner_goal_msg_);
+  emptyPath(navigator_.params().global_frame, now_ns, empty_path_);
+  plan_pub_->publish(empty_path_);
+  ++plans_cleared_;
+  last_request_id_.clear();
 }
 
 void NavigatorNode::publishStatus(const navigation::Status& s) {
@@ -378,6 +391,7 @@ void NavigatorNode::reportGoals(DiagnosticStatusBuilder& s) {
   s.add("cancels_ignored", navigator_.ignoredCancels());
   s.add("recoveries_run", recoveries_run_);
   s.add("costmap_clears", costmap_clears_);
+  s.add("plans_cleared", plans_cleared_);
   s.add("statuses_published", statuses_published_);
   s.add("controller_enabled", enable_.enabled);
   if (!last_end_.empty()) s.add("last_end", last_end_);

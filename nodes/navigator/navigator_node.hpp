@@ -9,10 +9,11 @@
 //    check).
 //  - a timer at rate_hz runs Navigator::update(); a goal, a cancel and a planner answer run it at
 //    once (the acknowledgement does not wait for the timer).
-//  - outputs: planner/goal (a plan request per attempt, cancel = TRUE when the goal ends);
-//    controller/enable (latched, on change: on only while FOLLOWING, with the goal's
-//    tolerances); /cmd_vel only while a recovery runs (then one zero); local_costmap/clear;
-//    an empty /plan when a goal ends (a controller without controller/enable stops too);
+//  - outputs: planner/goal (a plan request per attempt, cancel = TRUE when a recovery starts
+//    or the goal ends); controller/enable (latched, on change: on only while FOLLOWING, with
+//    the goal's tolerances); /cmd_vel only while a recovery runs (then one zero);
+//    local_costmap/clear; an empty /plan with each planner cancel (a controller without
+//    controller/enable stops too);
 //    navigate/status (latched) on every change and at status_rate_hz while a goal runs;
 //    /diagnostics.
 #pragma once
@@ -65,6 +66,7 @@ class NavigatorNode {
   void onCloud(const tf_ros::CloudInFrame& in);
   void cycle();
   void apply(const navigation::NavigatorOutput& out);
+  void clearPlan(std::int64_t now_ns);
   void publishStatus(const navigation::Status& s);
   void setEnable(const EnableState& e);
   void steadyStatus();
@@ -97,6 +99,7 @@ class NavigatorNode {
   std::uint64_t accepted_ = 0, succeeded_ = 0, failed_ = 0, canceled_ = 0, rejected_ = 0;
   std::uint64_t recoveries_run_ = 0;
   std::uint64_t costmap_clears_ = 0;
+  std::uint64_t plans_cleared_ = 0;  // planner goal cleared and an empty /plan sent
   std::uint64_t statuses_published_ = 0;
   std::string last_end_;  // the last goal that ended, and how
   bool recovery_twist_sent_ = false;

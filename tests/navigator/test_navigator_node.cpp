@@ -545,6 +545,14 @@ TEST(NavigatorNode, StuckRunsTheRecoveriesWithReplansThenFails) {
   EXPECT_EQ(peers.plannerRequests(), (std::vector<std::string>{"stuck#1", "stuck#2", "stuck#3"}));
   EXPECT_NEAR(peers.yaw, 0.6, 0.1);
   EXPECT_EQ(peers.clears, 1);
+  // Each recovery took the path away at its source (the planner's goal cleared, an empty
+  // /plan), so no replan of the old request reaches the controller meanwhile; so did the end.
+  ASSERT_TRUE(peers.spinUntil([&] {
+    return peers.plannerCanceled("stuck#1") && peers.plannerCanceled("stuck#2") &&
+           peers.plannerCanceled("stuck#3") && peers.plan_sizes.size() >= 3;
+  })) << nav.output();
+  for (const std::size_t n : peers.plan_sizes)
+    EXPECT_EQ(n, 0U);
   // The rotation ended with a zero command.
   ASSERT_TRUE(peers.spinUntil([&] { return !peers.cmds.empty() && peers.cmds.back().wz == 0.0; }))
       << nav.output();

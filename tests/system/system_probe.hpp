@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <map>
@@ -66,7 +67,8 @@ class Probe {
           ++controller_states[std::string(dds::view(m.status_name))];
           ++monitor_reasons[std::string(dds::view(m.monitor_reason))];
           last_status = m.status;
-          if (m.status == msg::ControllerStatusConstants::FOLLOWING && std::isfinite(m.clearance_m))
+          last_status_text = describeStatus(m);
+          if (std::isfinite(m.clearance_m))
             min_clearance_m = std::min(min_clearance_m, m.clearance_m);
         });
     cmd_sub_ = node->createSubscription(topics::kCmdVel,
@@ -111,6 +113,32 @@ class Probe {
     goal_pose_pub_->publish(m);
   }
 
+  // The fields that say why a controller does not drive: status, trap, the field's terms, the
+  // monitor's verdict.
+  static std::string describeStatus(const msg::ControllerStatus& m) {
+    const auto v = [](const char* name, double x, double y) {
+      char b[96];
+      std::snprintf(b, sizeof b, " %s (%.2f, %.2f)", name, x, y);
+      return std::string(b);
+    };
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "t %.2f s %s, trap %s, escapes %d, monitor %s, clearance %.3f m, speed scale "
+                  "%.2f, remaining %.2f m;",
+                  static_cast<double>(toNanoseconds(m.header.stamp)) * 1e-9,
+                  std::string(dds::view(m.status_name)).c_str(),
+                  std::string(dds::view(m.trap)).c_str(), m.escapes,
+                  std::string(dds::view(m.monitor_reason)).c_str(), m.clearance_m, m.speed_scale,
+                  m.distance_remaining_m);
+    return b + v("local goal", m.local_goal.x, m.local_goal.y) +
+           v("attraction", m.attraction_local.x + m.attraction_goal.x,
+             m.attraction_local.y + m.attraction_goal.y) +
+           v("repulsion", m.repulsion.x, m.repulsion.y) + v("escape", m.escape.x, m.escape.y) +
+           v("total", m.total.x, m.total.y) +
+           v("controller v", m.controller_twist.linear.x, m.controller_twist.linear.y) +
+           v("cmd_vel v", m.cmd_vel.linear.x, m.cmd_vel.linear.y);
+  }
+
   const Event* firstEvent(std::uint8_t kind) const {
     for (const auto& e : events)
       if (e.kind == kind) return &e;
@@ -126,7 +154,8 @@ class Probe {
   std::map<std::string, std::size_t> controller_states;  // status_name -> cycles
   std::map<std::string, std::size_t> monitor_reasons;    // monitor_reason -> cycles
   std::uint8_t last_status = 0;
-  double min_clearance_m = std::numeric_limits<double>::infinity();  // while following
+  std::string last_status_text;  // describeStatus of the last controller/status
+  double min_clearance_m = std::numeric_limits<double>::infinity();  // footprint to a point
   std::size_t cmds = 0, moving_cmds = 0;
   double max_cmd_speed_mps = 0.0;
   std::size_t plans = 0, plan_poses = 0;

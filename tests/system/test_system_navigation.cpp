@@ -30,9 +30,9 @@ using SimEvent = amr::msg::SimEventConstants;
 
 constexpr double kGoalX = 27.0, kGoalY = 0.0;
 constexpr double kTimeLimitS = 120.0;  // corridor_static's time_limit_s (sim time)
-// Real time: on 2 shared cores every node keeps its rate (a faster factor starves the
-// localization and the controller's cycle when other tests run beside).
-constexpr double kRate = 1.0;
+// Twice real time: the graph used half of one core at x2 (31 s CPU over a 62 s run, 10 nodes),
+// and the simulator kept x2.00 with the machine's load at 5 on 2 cores.
+constexpr double kRate = 2.0;
 
 double cpuOfChildren() {
   rusage u{};
@@ -129,7 +129,8 @@ TEST(SystemNavigation, CorridorStaticGoalPoseReachedWithoutCollisionThenCleanExi
                   << " s, robot at (" << collision->x << ", " << collision->y << ")\n"
                   << output();
   EXPECT_NE(goal, nullptr) << "the robot stopped at (" << probe.truth_x << ", " << probe.truth_y
-                           << ") at sim " << probe.simSeconds() << " s\n"
+                           << ") at sim " << probe.simSeconds()
+                           << " s; the controller's last status: " << probe.last_status_text << "\n"
                            << output();
   if (goal != nullptr) {
     EXPECT_LE(goal->t_s, kTimeLimitS);
