@@ -1,98 +1,96 @@
 #!/usr/bin/env bash
-# The demo: the simulated Scout mini in the corridor_static scenario (config/launch/demo.yaml:
-# simulator, robot_state_publisher, odom_fusion, scan_fusion, mapping, global and local
-# costmaps, obstacle_tracker, planner, scan_monitor), inspected with the CLI.
-# Navigation nodes do not exist yet, so the robot is driven by a SCRIPTED /cmd_vel (amr topic
-# pub, 0.3 m/s straight ahead for AMR_DEMO_DRIVE_SECONDS, default 8). Stops after AMR_DEMO_SECONDS (default 20;
-# 0 = run until Ctrl-C) and prints a summary.
+# The demo (issue 16): the whole simulated graph (config/launch/sim.yaml: simulator on the
+# moving_headon scenario, fusion, localization in cim_lab, costmaps, tracker, planner, controller,
+# navigator), one goal down the corridor with `amr goal --wait` while a box drives head-on at the
+# robot, then the run's report from amr_run_report: a picture (run.png: map, plans and replans,
+# true trajectory, the obstacle's track, the closest approach) and a JSON summary (run.json:
+# success, time, path length, minimum clearance, collisions, replans, CPU) in
+# demo-output/<UTC time>/, with the graph's log (launch.log). The CPU figure is the navigation
+# nodes together (every launched node but the simulator), from /proc, in % of one core.
+# Environment: AMR_DEMO_GOAL ("27 0 3.14159"), AMR_DEMO_TIMEOUT_S (180), AMR_DEMO_OUTPUT
+# (demo-output). Exit code: amr goal's (0 SUCCEEDED, 2 FAILED, 3 timeout, 4 REJECTED), 1 when the
+# graph did not come up.
 set -euo pipefail
-BIN=${1:?usage: demo.sh BUILD_BIN_DIR}
-SECONDS_TO_RUN=${AMR_DEMO_SECONDS:-20}
-DRIVE_SECONDS=${AMR_DEMO_DRIVE_SECONDS:-8}
-DRIVE_SPEED_MPS=0.3
+BIN=$(readlink -f "${1:?usage: demo.sh BUILD_BIN_DIR}")
+read -r -a GOAL <<<"${AMR_DEMO_GOAL:-27 0 3.14159}"
+TIMEOUT_S=${AMR_DEMO_TIMEOUT_S:-180}
 cd "$(dirname "$(readlink -f "$0")")/.."
 
-log=$(mktemp /tmp/amr_demo_XXXXXX.log)
-hz_log=$(mktemp /tmp/amr_demo_hz_XXXXXX.log)
-fused_hz_log=$(mktemp /tmp/amr_demo_hz_scan_XXXXXX.log)
-costmap_hz_log=$(mktemp /tmp/amr_demo_hz_costmap_XXXXXX.log)
-"$BIN/amr" launch config/launch/demo.yaml > >(tee "$log") 2>&1 &
+out="${AMR_DEMO_OUTPUT:-demo-output}/$(date -u +%Y%m%d-%H%M%S)"
+mkdir -p "$out"
+out=$(readlink -f "$out")
+log="$out/launch.log"
+
+"$BIN/amr" launch config/launch/sim.yaml >"$log" 2>&1 &
 launch_pid=$!
-cleanup() {
-  kill -TERM $launch_pid 2>/dev/null || true
-  wait $launch_pid 2>/dev/null || true
-  rm -f "$log" "$hz_log" "$fused_hz_log" "$costmap_hz_log"
+report_pid=
+stop_report() {
+  if [ -n "$report_pid" ]; then
+    kill -INT "$report_pid" 2>/dev/null || true
+    wait "$report_pid" 2>/dev/null || true
+    report_pid=
+  fi
 }
-trap cleanup EXIT INT TERM
+stop_graph() {
+  kill -TERM "$launch_pid" 2>/dev/null || true
+  wait "$launch_pid" 2>/dev/null || true
+}
+trap 'stop_report; stop_graph' EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
 start_s=$SECONDS
 
-# "(x, y)" of the pose in `amr topic echo` output of a nav_msgs/Odometry.
-position() {
-  "$BIN/amr" topic echo "$1" --once --timeout 5 2>/dev/null |
-    awk '/position:/ {p=1; next} p && /x:/ {x=$2} p && /y:/ {printf "(%.2f, %.2f)", x, $2; exit}'
+# The graph is up when the localization has a pose in the map, the planner's costmap is there and
+# the navigator is on the domain (it publishes no status before a goal).
+echo "=== graph: amr launch config/launch/sim.yaml (log: $log)"
+wait_for() {  # topic, seconds
+  if ! "$BIN/amr" topic echo "$1" --once --no-arr --timeout "$2" >/dev/null 2>&1; then
+    echo "demo: no $1 within $2 s; the graph's log:" >&2
+    tail -n 30 "$log" >&2
+    exit 1
+  fi
 }
+wait_for /amcl_pose 60
+wait_for /global_costmap/costmap 60
+for _ in $(seq 30); do
+  if "$BIN/amr" node list --wait 1 2>/dev/null | grep -qx "/navigator"; then break; fi
+done
+echo "    up after $((SECONDS - start_s)) s"
 
-sleep 3
-echo "=== amr node list"
-"$BIN/amr" node list
-echo "=== amr topic list -t"
-"$BIN/amr" topic list -t
-echo "=== amr topic hz /scan_front (3 s)"
-"$BIN/amr" topic hz /scan_front --duration 3 | tee "$hz_log" || true
-echo "=== amr topic hz /scan (3 s): both lidars and depth cameras fused (amr_scan_fusion)"
-"$BIN/amr" topic hz /scan --duration 3 | tee "$fused_hz_log" || true
-echo "=== amr topic hz /local_costmap/costmap (3 s): the 6 m rolling window (amr_costmap)"
-"$BIN/amr" topic hz /local_costmap/costmap --duration 3 | tee "$costmap_hz_log" || true
-echo "=== amr topic echo /diagnostics --once"
-"$BIN/amr" topic echo /diagnostics --once --timeout 5 || true
-echo "=== amr topic echo /tf_static --once --no-arr"
-"$BIN/amr" topic echo /tf_static --once --timeout 5 | grep -E "frame_id" || true
+"$BIN/amr_run_report" --param output_dir:="$out" --param cpu_parent_pid:="$launch_pid" \
+  --param use_sim_time:=true >"$out/report.log" 2>&1 &
+report_pid=$!
+sleep 2  # its subscriptions match; the latched /map arrives
 
-start_pose=$(position /sim/ground_truth || true)
-echo "=== scripted drive (no navigation yet): /cmd_vel ${DRIVE_SPEED_MPS} m/s forward for ${DRIVE_SECONDS} s"
-"$BIN/amr" topic pub /cmd_vel geometry_msgs/msg/Twist "{linear: {x: ${DRIVE_SPEED_MPS}}}" \
-  -r 10 --times $((DRIVE_SECONDS * 10)) >/dev/null || true
-sleep 1  # the base stops by itself (cmd_timeout)
-end_pose=$(position /sim/ground_truth || true)
-odom_pose=$(position /odom || true)
-fused_pose=$(position /odometry/filtered || true)
-amcl_pose=$(position /amcl_pose || true)
-# Confirmed tracks in one /tracked_obstacles message (corridor_static has only static obstacles).
-tracks=$("$BIN/amr" topic echo /tracked_obstacles --once --timeout 5 2>/dev/null | grep -c "moving:" || true)
-# A goal down the corridor for amr_planner; its latched planner/status says what it made of it.
-"$BIN/amr" topic pub /goal_pose geometry_msgs/msg/PoseStamped \
-  "{header: {frame_id: map}, pose: {position: {x: 12.0, y: 0.0}, orientation: {w: 1.0}}}" \
-  -r 2 --times 2 >/dev/null || true
-sleep 1
-plan_summary=$("$BIN/amr" topic echo /planner/status --once --timeout 5 2>/dev/null |
-  awk '/^ *status:/ {s=$2} /^ *length_m:/ {l=$2} /^ *plan_time_ms:/ {t=$2} /^ *expansions:/ {e=$2}
-       END {if (s != "") printf "status %s (2 = ok), %.2f m, %.2f ms, %s expansions", s, l, t, e}' ||
-  true)
+echo "=== amr goal ${GOAL[*]} --wait --timeout $TIMEOUT_S"
+goal_rc=0
+"$BIN/amr" goal "${GOAL[@]}" --wait --timeout "$TIMEOUT_S" 2>&1 | tee "$out/goal.log" ||
+  goal_rc=${PIPESTATUS[0]}
+stop_report  # the CPU window ends with the goal
+stop_graph
+trap - EXIT
 
-if [ "$SECONDS_TO_RUN" = "0" ]; then
-  echo "=== demo running; Ctrl-C to stop"
-  wait $launch_pid
+json="$out/run.json"
+field() { sed -n "s/^  \"$1\": \(.*\),\?$/\1/p" "$json" | sed 's/,$//' | head -n 1; }
+echo "=== summary after $((SECONDS - start_s)) s (scenario moving_headon)"
+if [ -f "$json" ]; then
+  echo "  outcome:          $(field outcome) $(field reason)"
+  echo "  time:             $(field time_s) s (navigator), driven $(field path_length_m) m" \
+    "(first plan $(field planned_length_m) m)"
+  echo "  min clearance:    $(field min_clearance_m) m (robot footprint to the box, ground truth)"
+  echo "  collisions:       $(field collisions)"
+  echo "  replans:          $(field replans)"
+  echo "  CPU:              $(field cpu_percent_one_core) % of one core (navigation nodes" \
+    "together, not the simulator; target <= 50)"
+  grep -o "cpu: amr_[a-z_]* [0-9.]* %" "$out/report.log" | sed 's/^cpu: /    /' || true
+  echo "  picture:          $out/run.png"
+  echo "  summary:          $json"
 else
-  remaining=$((SECONDS_TO_RUN - (SECONDS - start_s)))
-  if [ "$remaining" -gt 0 ]; then sleep "$remaining"; fi
+  echo "  no report (see $out/report.log)"
 fi
-
-kill -TERM $launch_pid 2>/dev/null || true
-wait $launch_pid 2>/dev/null || true
-scan_rate=$(awk '/average rate/ {r=$3} END {print r}' "$hz_log")
-fused_rate=$(awk '/average rate/ {r=$3} END {print r}' "$fused_hz_log")
-costmap_rate=$(awk '/average rate/ {r=$3} END {print r}' "$costmap_hz_log")
-collisions=$(grep -c "collision with" "$log" || true)
-echo "=== summary after $((SECONDS - start_s)) s"
-echo "  scenario:            corridor_static (config/scenarios/corridor_static.yaml)"
-echo "  /scan_front rate:    ${scan_rate:-none} Hz (amr topic hz; configured 7 Hz)"
-echo "  /scan rate (fused):  ${fused_rate:-none} Hz (one per completed revolution of either lidar)"
-echo "  local costmap rate:  ${costmap_rate:-none} Hz (amr_costmap, one update per /scan_points)"
-echo "  robot (true pose):   ${start_pose:-?} m before the drive, ${end_pose:-?} m after"
-echo "  /odom after drive:   ${odom_pose:-?} m (encoder odometry, starts at (0, 0))"
-echo "  /odometry/filtered:  ${fused_pose:-?} m (wheels + IMU, amr_odom_fusion; owns odom tf)"
-echo "  /amcl_pose:          ${amcl_pose:-?} m (amr_mapping's localization in the cim_lab map)"
-echo "  /tracked_obstacles:  ${tracks:-?} confirmed tracks in one message (amr_obstacle_tracker)"
-echo "  planner/status:      ${plan_summary:-?} (amr_planner, /goal_pose (12, 0))"
-echo "  collisions:          ${collisions}"
-echo "=== demo done"
+if [ "$goal_rc" = 0 ]; then
+  echo "=== demo: goal SUCCEEDED"
+else
+  echo "=== demo: goal did not succeed (amr goal exit code $goal_rc; see $log)"
+fi
+exit "$goal_rc"

@@ -1,4 +1,6 @@
-# Parameters of the demo graph (config/launch/demo.yaml).
+# Parameters of the simulated graph (config/launch/sim.yaml; ./amr.sh demo): the simulator with odom
+# -> base_footprint left to amr_odom_fusion, and robot_state_publisher; scan_monitor (not launched
+# there) for a run beside it.
 simulator:
   ros__parameters:
     scenario_file: config/scenarios/corridor_static.yaml

@@ -140,7 +140,8 @@ std::unique_ptr<Node> makeCliNode() {
   return std::make_unique<Node>(o);
 }
 
-int runLaunch(const std::string& file, const std::filesystem::path& exe_dir, double grace_s) {
+int runLaunch(const std::string& file, const std::filesystem::path& exe_dir, double grace_s,
+              const std::vector<std::string>& params) {
   // The launcher's signalfd needs these blocked in every thread.
   sigset_t set;
   sigemptyset(&set);
@@ -150,6 +151,8 @@ int runLaunch(const std::string& file, const std::filesystem::path& exe_dir, dou
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   try {
     launch::LaunchDescription desc = launch::parseLaunchFile(file);
+    for (const std::string& spec : params)
+      launch::applyParameterOverride(desc, spec);
     launch::LauncherOptions opts;
     opts.exec_dir = exe_dir;
     opts.handle_signals = true;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace amr {
 class Node;
@@ -42,7 +43,9 @@ struct PubOptions {
   uint64_t times = 0;
 };
 
-int runLaunch(const std::string& file, const std::filesystem::path& exe_dir, double grace_s);
+// params: "NODE:KEY:=VALUE" overrides (launch::applyParameterOverride).
+int runLaunch(const std::string& file, const std::filesystem::path& exe_dir, double grace_s,
+              const std::vector<std::string>& params);
 int runTopicList(const CommonOptions& common, bool show_types);
 int runTopicEcho(const CommonOptions& common, const EchoOptions& options);
 int runTopicHz(const CommonOptions& common, const HzOptions& options);

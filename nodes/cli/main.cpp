@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "cli_commands.hpp"
 #include "cli_validate.hpp"
@@ -59,6 +60,9 @@ int main(int argc, char** argv) {
   launch->add_option("file", launch_file, "launch file (YAML)")->required();
   launch->add_option("--grace", grace_s, "seconds between SIGTERM and SIGKILL at shutdown")
       ->check(amr::cli::numberIn(0.0, 3600.0));
+  std::vector<std::string> launch_params;
+  launch->add_option("-p,--param", launch_params,
+                     "NODE:KEY:=VALUE, one node's parameter over the launch file's (repeatable)");
 
   // amr topic ...
   auto* topic = app.add_subcommand("topic", "inspect and publish topics");
@@ -136,7 +140,7 @@ int main(int argc, char** argv) {
   }
 
   const std::filesystem::path exe_dir = std::filesystem::canonical("/proc/self/exe").parent_path();
-  if (launch->parsed()) return amr::cli::runLaunch(launch_file, exe_dir, grace_s);
+  if (launch->parsed()) return amr::cli::runLaunch(launch_file, exe_dir, grace_s, launch_params);
   if (list->parsed()) return amr::cli::runTopicList(common, show_types);
   if (echo->parsed()) return amr::cli::runTopicEcho(common, echo_opts);
   if (hz->parsed()) return amr::cli::runTopicHz(common, hz_opts);

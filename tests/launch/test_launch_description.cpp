@@ -245,3 +245,40 @@ TEST(LaunchDescription, IncludeErrors) {
   EXPECT_NE(missing.find("/base/nope.yaml: launch file does not exist"), std::string::npos)
       << missing;
 }
+
+TEST(LaunchDescription, ParameterOverrideReplacesOrAdds) {
+  auto d = al::parseLaunchString(
+      "nodes:\n"
+      "  - {executable: amr_simulator, name: simulator, parameters: {rate: 1.0, seed: 3}}\n"
+      "  - {executable: amr_planner, name: planner, namespace: /robot1}\n",
+      "inline.yaml", "/base");
+  al::applyParameterOverride(d, "simulator:seed:=7");
+  al::applyParameterOverride(d, "simulator:scenario_file:=config/scenarios/crossing.yaml");
+  al::applyParameterOverride(d, "/robot1/planner:algorithm:=astar");
+  al::applyParameterOverride(d, "planner:limits.max_rate_hz:=x:=y");  // the first := splits
+  using P = std::pair<std::string, std::string>;
+  EXPECT_EQ(
+      d.nodes[0].parameters,
+      (std::vector<P>{
+          {"rate", "1.0"}, {"seed", "7"}, {"scenario_file", "config/scenarios/crossing.yaml"}}));
+  EXPECT_EQ(d.nodes[1].parameters,
+            (std::vector<P>{{"algorithm", "astar"}, {"limits.max_rate_hz", "x:=y"}}));
+  const auto args = al::nodeArguments(d.nodes[0]);
+  EXPECT_EQ(args.back(), "scenario_file:=config/scenarios/crossing.yaml");
+}
+
+TEST(LaunchDescription, ParameterOverrideErrors) {
+  auto d = al::parseLaunchString("nodes:\n  - {executable: amr_simulator, name: simulator}\n",
+                                 "inline.yaml", "/base");
+  for (const char* bad : {"simulator", "simulator:=1", ":seed:=1", "simulator::=1", "seed=1"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THROW(al::applyParameterOverride(d, bad), al::LaunchError);
+  }
+  try {
+    al::applyParameterOverride(d, "planner:seed:=1");
+    ADD_FAILURE() << "no LaunchError";
+  } catch (const al::LaunchError& e) {
+    EXPECT_STREQ(e.what(), "inline.yaml: --param 'planner:seed:=1': no node 'planner'");
+  }
+  EXPECT_TRUE(d.nodes[0].parameters.empty());
+}

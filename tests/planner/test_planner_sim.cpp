@@ -1,7 +1,7 @@
 // The process test: amr_planner beside amr_simulator (cameras off, odom tf off),
 // amr_robot_state_publisher, amr_odom_fusion (odom -> base_footprint), amr_scan_fusion,
 // amr_mapping (localization on cim_lab) and amr_costmap (global), all on sim time, as
-// config/launch/demo.yaml runs them. The robot stands at (1, 0) in the corridor.
+// config/launch/sim.yaml runs them. The robot stands at (1, 0) in the corridor.
 //  1. A /goal_pose at (5, 0) gives a /plan that starts within 0.25 m of the true pose, ends at
 //     the goal (within one cell), and has no pose in a lethal cell of the costmap.
 //  2. At sim time kAppearS a 0.4 m box jumps onto that path at (3, 0) (it waited out of the

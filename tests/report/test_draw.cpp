@@ -42,6 +42,7 @@ ar::RunRecord syntheticRun() {
   }
   run.plans.push_back({0.0, {{0.0, 0.5}, {10.0, 0.5}}});
   run.plans.push_back({1.0, {{0.0, 1.5}, {10.0, 1.5}}});
+  run.plans.push_back({10.0, {}});  // the goal ended: not the last replan's colour
   run.tracks.push_back({1.0, 7, 9.0, 3.0, 0.3, true});
   run.tracks.push_back({5.0, 7, 6.0, 3.5, 0.3, false});  // not moving: not drawn
   run.tracks.push_back({9.0, 7, 3.0, 3.0, 0.3, true});

@@ -27,10 +27,12 @@ ar::RunRecord headOnRun() {
     run.truth.push_back({t, t, 0.0, 0.0});
     run.obstacles.push_back({t, {box(10.0 - t, 0.7, 0.5)}});
   }
+  run.plans.push_back({0.0, {}});  // empty plans (a goal ended) are no plans
   run.plans.push_back({0.0, {{0.0, 0.0}, {10.0, 0.0}}});
   run.plans.push_back({0.5, {{0.0, 0.0}, {10.0, 0.0}}});  // the same again: not a replan
   run.plans.push_back({1.0, {{1.0, 0.0}, {5.0, -0.5}, {10.0, 0.0}}});
   run.plans.push_back({2.0, {{2.0, 0.0}, {10.0, 0.0}}});
+  run.plans.push_back({10.2, {}});
   run.outcome = "SUCCEEDED";
   run.elapsed_s = 10.2;
   run.cpu_percent = 23.456;

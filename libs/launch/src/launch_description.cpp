@@ -421,6 +421,33 @@ LaunchDescription parseLaunchString(std::string_view yaml, const std::string& so
   return Parser(source, base_dir, chain).parse(yaml);
 }
 
+void applyParameterOverride(LaunchDescription& description, std::string_view spec) {
+  const auto assign = spec.find(":=");
+  const auto colon = spec.find(':');
+  if (assign == std::string_view::npos || colon == 0 || colon >= assign || colon + 1 == assign) {
+    throw LaunchError("--param '" + std::string(spec) + "': expected NODE:KEY:=VALUE");
+  }
+  const std::string node_name(spec.substr(0, colon));
+  const std::string key(spec.substr(colon + 1, assign - colon - 1));
+  const std::string value(spec.substr(assign + 2));
+  bool found = false;
+  for (NodeDescription& node : description.nodes) {
+    if (node.name != node_name && node.fullName() != node_name) continue;
+    found = true;
+    auto it = std::find_if(node.parameters.begin(), node.parameters.end(),
+                           [&](const auto& p) { return p.first == key; });
+    if (it != node.parameters.end()) {
+      it->second = value;
+    } else {
+      node.parameters.emplace_back(key, value);
+    }
+  }
+  if (!found) {
+    throw LaunchError(description.source + ": --param '" + std::string(spec) + "': no node '" +
+                      node_name + "'");
+  }
+}
+
 std::vector<std::string> nodeArguments(const NodeDescription& node) {
   std::vector<std::string> argv = {"--name", node.name};
   if (!node.ns.empty()) {

@@ -148,15 +148,17 @@ cv::Mat drawRun(const RunRecord& run, const RunSummary& summary,
       }
     }
   }
-  // Plans: the oldest dark, the newest light, drawn oldest first so the newest is on top.
-  for (std::size_t i = 0; i < run.plans.size(); ++i) {
-    const double frac =
-        run.plans.size() > 1 ? static_cast<double>(i) / (run.plans.size() - 1) : 0.0;
-    drawPolyline(img, f, run.plans[i].points, blend(colour::kFirstPlan, colour::kLastReplan, frac),
+  // Plans (empty ones are none): the oldest dark, the newest light, drawn oldest first so the
+  // newest is on top, then the first again above its replans.
+  std::vector<const PlanSnapshot*> plans;
+  for (const auto& plan : run.plans)
+    if (!plan.points.empty()) plans.push_back(&plan);
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    const double frac = plans.size() > 1 ? static_cast<double>(i) / (plans.size() - 1) : 0.0;
+    drawPolyline(img, f, plans[i]->points, blend(colour::kFirstPlan, colour::kLastReplan, frac),
                  i == 0 ? 2 : 1);
   }
-  if (!run.plans.empty())  // the first plan again, above its replans
-    drawPolyline(img, f, run.plans.front().points, scalar(colour::kFirstPlan), 2);
+  if (!plans.empty()) drawPolyline(img, f, plans.front()->points, scalar(colour::kFirstPlan), 2);
   // The obstacles' true paths.
   std::map<std::string, std::vector<Eigen::Vector2d>> obstacle_paths;
   for (const auto& snap : run.obstacles)

@@ -141,13 +141,15 @@ RunSummary summarize(const RunRecord& run, const std::vector<Eigen::Vector2d>& f
   } else if (!run.truth.empty()) {
     s.time_s = run.truth.back().t_s - run.truth.front().t_s;
   }
+  // An empty plan (the navigator's at a goal's end) is no plan.
   const std::vector<Vec>* previous = nullptr;
   for (const PlanSnapshot& plan : run.plans) {
+    if (plan.points.empty()) continue;
+    if (previous == nullptr) s.planned_length_m = polylineLength(plan.points);
     if (previous == nullptr || *previous != plan.points) ++s.plans;
     previous = &plan.points;
   }
   s.replans = s.plans > 0 ? s.plans - 1 : 0;
-  if (!run.plans.empty()) s.planned_length_m = polylineLength(run.plans.front().points);
 
   // Truth is in time order: walk it along the snapshots.
   std::size_t k = 0;

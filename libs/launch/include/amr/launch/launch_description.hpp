@@ -53,6 +53,11 @@ LaunchDescription parseLaunchFile(const std::filesystem::path& file);
 LaunchDescription parseLaunchString(std::string_view yaml, const std::string& source,
                                     const std::filesystem::path& base_dir);
 
+// Sets one parameter of one node from "NODE:KEY:=VALUE" (`amr launch --param`): NODE is a node's
+// name or full name, KEY a parameter name; replaces the launch file's value of KEY or adds it
+// last. Throws LaunchError when the text is malformed or no node has that name.
+void applyParameterOverride(LaunchDescription& description, std::string_view spec);
+
 // Argument vector (without argv[0]) a node is started with:
 // --name N [--namespace NS] [--params-file F] [--param k:=v]... args...
 std::vector<std::string> nodeArguments(const NodeDescription& node);

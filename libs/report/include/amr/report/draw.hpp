@@ -1,4 +1,4 @@
-// The picture of a run (docs/navigation.md, The demo's run report): the map, each plan (the first
+// The picture of a run (libs/report/README.md): the map, each plan (the first
 // dark blue, later replans lighter), the true trajectory (green), the obstacles' true paths (red),
 // the tracks over time (orange, darker when newer), collisions (red crosses) and the closest
 // approach (magenta: robot footprint, obstacle, the line between, the clearance as text).

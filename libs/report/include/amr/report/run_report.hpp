@@ -95,10 +95,10 @@ struct RunSummary {
   std::string reason;
   double time_s = 0.0;            // the navigator's elapsed time, else the span of the truth
   double path_length_m = 0.0;     // driven: along the true trajectory
-  double planned_length_m = 0.0;  // the first plan's length (0 without plans)
+  double planned_length_m = 0.0;  // the first non-empty plan's length (0 without)
   ClosestApproach closest;
   std::size_t collisions = 0;
-  std::size_t plans = 0;      // distinct consecutive plans
+  std::size_t plans = 0;      // distinct consecutive non-empty plans
   std::size_t replans = 0;    // plans - 1 (0 without plans)
   bool goal_reached = false;  // the simulator's GOAL_REACHED event
   std::optional<double> cpu_percent;
