@@ -19,7 +19,7 @@ controller:
       eta_v: 5.0  # 0: the static DAPF
       dynamic_form: derived
     monitor:
-      horizon_s: 1.0
+      horizon_s: 0.5
       stop_margin_m: 0.05
-      slow_margin_m: 0.25
+      slow_margin_m: 0.15
       max_age_s: 0.5

@@ -131,7 +131,9 @@ TEST(Controller, AccelerationAndJerkLimits) {
 TEST(Controller, SlowsDownNearObstaclesAndNearTheGoal) {
   // eta_x = 0 isolates the slow-down. A point 0.2 m beside the footprint (y = 0.285 + 0.2):
   // factor 0.2 + 0.8 * (0.2 - 0.1) / (0.6 - 0.1) = 0.36, so 0.5 * 0.36 = 0.18 m/s.
-  DapfController near({}, noRepulsion());
+  ControllerParams slow;
+  slow.min_speed_factor = 0.2;
+  DapfController near(slow, noRepulsion());
   const auto path = line({0, 0}, {10, 0}, 0.0);
   near.setPath(path);
   near.setState({0, 0, 0}, {});

@@ -149,6 +149,7 @@ class DapfForces : public ::testing::Test {
     d.eta_x = 0.01;
     d.rho0_m = 0.6;
     d.eta_v = 1.5;
+    d.goal_factor_cap_m = 0.0;  // the goal factor as printed (4.14), not capped
     return d;
   }
   static std::vector<Pose2> straightPath(double yaw) {

@@ -85,6 +85,8 @@ std::vector<std::string> ControllerParams::validate() const {
   }
   positive(errors, goal_slow_distance_m, "goal_slow_distance_m");
   nonNegative(errors, min_goal_speed_mps, "min_goal_speed_mps");
+  nonNegative(errors, approach_time_s, "approach_time_s");
+  nonNegative(errors, approach_margin_m, "approach_margin_m");
   append(errors, velocity_limits.validate(), "velocity_limits.");
   append(errors, jerk_limits.validate(), "jerk_limits.");
   append(errors, geometry.validate(), "geometry.");

@@ -1,6 +1,7 @@
 #include "amr/control/potential_field.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -34,6 +35,27 @@ struct Pose2Frame {
 struct Nearest {
   double distance_m = std::numeric_limits<double>::infinity();
   Eigen::Vector2d e_ir = Eigen::Vector2d::Zero();
+  // The nearest point in each of 8 directions around the robot (body frame): its distance and
+  // the unit vector from the footprint towards it, for the approach-speed limit.
+  static constexpr int kSectors = 8;
+  std::array<double, kSectors> sector_m = filled(std::numeric_limits<double>::infinity());
+  std::array<Eigen::Vector2d, kSectors> sector_toward{};
+
+  static std::array<double, kSectors> filled(double v) {
+    std::array<double, kSectors> a{};
+    a.fill(v);
+    return a;
+  }
+  void sector(const Eigen::Vector2d& toward_body, double point_m) {
+    const double angle = std::atan2(toward_body.y(), toward_body.x());  // (-pi, pi]
+    const int i = std::clamp(static_cast<int>(std::floor((angle + M_PI) / (2.0 * M_PI) * kSectors)),
+                             0, kSectors - 1);
+    const auto k = static_cast<std::size_t>(i);
+    if (point_m < sector_m[k]) {
+      sector_m[k] = point_m;
+      sector_toward[k] = toward_body;
+    }
+  }
 };
 
 bool fieldPoint(const FootprintDistance& footprint, const Pose2Frame& frame,
@@ -61,6 +83,7 @@ bool fieldPoint(const FootprintDistance& footprint, const Pose2Frame& frame,
   out.e_ir = frame.toOdom(e_body);
   out.rho_m = std::max(distance, min_distance_m);
   if (closer) nearest.e_ir = out.e_ir;
+  if (distance <= clearance_reach_m) nearest.sector(-e_body, distance);
   return distance <= reach_m;
 }
 
@@ -97,6 +120,23 @@ void scaleByForce(Twist2& twist, const Eigen::Vector2d& total, double full_speed
   const double scale = std::min(1.0, total.norm() / full_speed_force);
   twist.vx *= scale;
   twist.vy *= scale;
+}
+
+/// The approach-speed limit (docs/control.md): towards the nearest point of each sector, at
+/// most (clearance - margin) / time, so the robot brakes to a stop margin_m short of it within
+/// time_s instead of driving on until the monitor stops it.
+void limitApproach(Twist2& twist, const Nearest& nearest, double time_s, double margin_m) {
+  if (time_s <= 0.0) return;
+  Eigen::Vector2d v(twist.vx, twist.vy);
+  for (std::size_t k = 0; k < Nearest::kSectors; ++k) {
+    if (!std::isfinite(nearest.sector_m[k])) continue;
+    const Eigen::Vector2d& toward = nearest.sector_toward[k];
+    const double approach = v.dot(toward);
+    const double cap = std::max(0.0, nearest.sector_m[k] - margin_m) / time_s;
+    if (approach > cap) v -= (approach - cap) * toward;
+  }
+  twist.vx = v.x();
+  twist.vy = v.y();
 }
 
 }  // namespace
@@ -179,6 +219,7 @@ std::vector<std::string> DapfParams::validate() const {
   positive(errors, min_distance_m, "min_distance_m");
   if (min_distance_m >= rho0_m) errors.emplace_back("min_distance_m must be < rho0_m");
   nonNegative(errors, full_speed_force, "full_speed_force");
+  nonNegative(errors, goal_factor_cap_m, "goal_factor_cap_m");
   for (const auto& e : escape.validate())
     errors.push_back(e);
   return errors;
@@ -212,6 +253,25 @@ Proposal DapfController::propose(const ControlContext& context) {
   f.attraction_local = att.local;
   f.attraction_goal = att.goal;
 
+  // The goal as the goal factor of (4.14) sees it: at most goal_factor_cap_m away.
+  Eigen::Vector2d factor_goal = goal;
+  const double goal_distance = (goal - robot).norm();
+  if (dapf_.goal_factor_cap_m > 0.0 && goal_distance > dapf_.goal_factor_cap_m) {
+    factor_goal = robot + (goal - robot) * (dapf_.goal_factor_cap_m / goal_distance);
+  }
+  // The band the footprint sweeps towards the local goal: direction u, normal n, half-width.
+  const Eigen::Vector2d to_local = local_goal - robot;
+  const bool band = dapf_.beside_margin_m >= 0.0 && to_local.norm() > 1e-6;
+  Eigen::Vector2d u = Eigen::Vector2d::UnitX();
+  Eigen::Vector2d n = Eigen::Vector2d::UnitY();
+  double half_width = 0.0;
+  if (band) {
+    u = to_local.normalized();
+    n = {-u.y(), u.x()};
+    for (const Eigen::Vector2d& v : footprint().polygon())
+      half_width = std::max(half_width, std::abs(frame.toOdom(v).dot(n)));
+    half_width += dapf_.beside_margin_m;
+  }
   Nearest nearest;
   FieldPoint point;
   // One pass over the points, no allocation: the footprint distance and (4.15) per point.
@@ -220,8 +280,12 @@ Proposal DapfController::propose(const ControlContext& context) {
                     dapf_.min_distance_m, point, nearest)) {
       continue;
     }
-    const field::Repulsion r = field::repulsion(point, robot, local_goal, goal, dapf_.p, dapf_.g,
-                                                dapf_.eta_x, dapf_.rho0_m);
+    field::Repulsion r = field::repulsion(point, robot, local_goal, factor_goal, dapf_.p, dapf_.g,
+                                          dapf_.eta_x, dapf_.rho0_m);
+    if (band && std::abs((p - robot).dot(n)) > half_width) {
+      const double back = r.away.dot(u);
+      if (back < 0.0) r.away -= back * u;  // passed beside: no push back along the way
+    }
     f.repulsion += r.away;
     f.repulsion_goal += r.toward_goals;
   }
@@ -252,6 +316,7 @@ Proposal DapfController::propose(const ControlContext& context) {
   proposal.min_clearance_m = nearest.distance_m;
   proposal.twist = forceToTwist(f.total, context, nearest.distance_m, nearest.e_ir);
   scaleByForce(proposal.twist, f.total, dapf_.full_speed_force);
+  limitApproach(proposal.twist, nearest, params().approach_time_s, params().approach_margin_m);
   return proposal;
 }
 
@@ -279,6 +344,7 @@ Proposal ApfController::propose(const ControlContext& context) {
   proposal.min_clearance_m = nearest.distance_m;
   proposal.twist = forceToTwist(f.total, context, nearest.distance_m, nearest.e_ir);
   scaleByForce(proposal.twist, f.total, apf_.full_speed_force);
+  limitApproach(proposal.twist, nearest, params().approach_time_s, params().approach_margin_m);
   return proposal;
 }
 

@@ -22,10 +22,10 @@
 namespace amr::control {
 
 struct CollisionMonitorParams {
-  double horizon_s = 1.0;       // how far ahead the command is predicted
+  double horizon_s = 0.5;       // how far ahead the command is predicted
   double time_step_s = 0.05;    // prediction step (horizon / step <= 400)
   double stop_margin_m = 0.05;  // stop zone: the footprint grown by this
-  double slow_margin_m = 0.25;  // slow-down zone: grown by this (>= stop_margin_m)
+  double slow_margin_m = 0.15;  // slow-down zone: grown by this (>= stop_margin_m)
   double slow_factor = 0.4;     // command scale when the slow-down zone is entered, (0, 1]
   double max_age_s = 0.5;       // points older than this stop the robot
   std::vector<Eigen::Vector2d> footprint = defaultFootprint();  // base_footprint, m

@@ -102,10 +102,15 @@ struct ControllerParams {
   // <= stop_distance_m, linear between.
   double slow_distance_m = 0.6;
   double stop_distance_m = 0.1;
-  double min_speed_factor = 0.2;
+  double min_speed_factor = 0.3;
   // Goal slow-down: speed <= max_speed * distance / goal_slow_distance_m, >= min_goal_speed_mps.
   double goal_slow_distance_m = 0.8;
   double min_goal_speed_mps = 0.05;
+  // Approach-speed limit of the field controllers: towards the nearest point of each of 8
+  // directions (within slow_distance_m) at most (clearance - approach_margin_m) /
+  // approach_time_s, so the robot brakes before the monitor has to stop it; 0: off.
+  double approach_time_s = 1.0;
+  double approach_margin_m = 0.03;
   kinematics::VelocityLimits velocity_limits{.max_vx_mps = 1.0,
                                              .max_vy_mps = 1.0,
                                              .max_wz_radps = 1.0,

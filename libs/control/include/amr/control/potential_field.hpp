@@ -98,6 +98,16 @@ struct DapfParams {
   // Speed = max speed * min(1, |F| / full_speed_force) (after the clearance and goal factors),
   // so the robot slows where the forces cancel; 0: always the full (scaled) speed.
   double full_speed_force = 0.5;
+  // The goal factor D of (4.14) sees the final goal at most this far (the goal is moved onto
+  // the circle of this radius around the robot for the repulsion only); 0: no cap. Uncapped, D
+  // grows with the square of the goal distance, so the same wall repels 25 m from the goal
+  // ten times as hard as 5 m from it (docs/control.md).
+  double goal_factor_cap_m = 3.0;
+  // A point beside the band the footprint sweeps towards the local goal (farther sideways than
+  // the footprint's half-width across that direction plus this margin) is passed, not met: its
+  // repulsion keeps only the sideways part and the part that pushes forward, so the faces
+  // beside a gap the robot fits through do not hold it back (docs/control.md). Negative: off.
+  double beside_margin_m = 0.0;
   EscapeParams escape;
 
   std::vector<std::string> validate() const;
