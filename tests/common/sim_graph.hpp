@@ -1,6 +1,7 @@
 // The simulated graph as child processes, for the process tests that run the stack beside the
-// simulator (costmaps, mapping, tracker, planner, controller): one place that knows each node's
-// parameters file and the arguments a simulated run needs, and how the graph is stopped.
+// simulator (costmaps, mapping, tracker, planner, controller, navigator), as
+// config/launch/sim.yaml runs them: one place that knows each node's parameters file and the
+// arguments a simulated run needs, and how the graph is stopped.
 #pragma once
 
 #include <signal.h>
@@ -35,6 +36,8 @@ struct SimGraphOptions {
   bool planner = false;
   bool controller = false;                   // config/params/controller.yaml
   std::vector<std::string> controller_args;  // more amr_controller arguments
+  bool navigator = false;                    // config/params/navigator.yaml
+  std::vector<std::string> navigator_args;   // more amr_navigator arguments
 };
 
 class SimGraph {
@@ -100,6 +103,11 @@ class SimGraph {
           with(with({"--name", "controller", "--params-file", src("config/params/controller.yaml")},
                     sim_time),
                o.controller_args));
+    if (o.navigator)
+      start("navigator", "amr_navigator",
+            with(with({"--name", "navigator", "--params-file", src("config/params/navigator.yaml")},
+                      sim_time),
+                 o.navigator_args));
   }
 
   ChildProcess& simulator() { return *processes_.front().second; }

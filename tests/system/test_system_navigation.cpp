@@ -1,12 +1,12 @@
 // Issue 15's process test: the whole navigation graph as processes over DDS on loopback, as
-// config/launch/demo.yaml runs it: amr_simulator (corridor_static, sensor noise on, cameras off,
-// odom tf off), amr_robot_state_publisher, amr_odom_fusion, amr_scan_fusion, amr_mapping
-// (localization on cim_lab), amr_costmap (global and local), amr_obstacle_tracker, amr_planner
-// and amr_controller, all on sim time. One /goal_pose at the corridor's far end (27, 0) must
-// give the World's goal-reached event on sim/events with no collision event, within the
+// config/launch/sim.yaml runs it without the navigator: amr_simulator (corridor_static, sensor
+// noise on, cameras off, odom tf off), amr_robot_state_publisher, amr_odom_fusion, amr_scan_fusion,
+// amr_mapping (localization on cim_lab), amr_costmap (global and local), amr_obstacle_tracker,
+// amr_planner and amr_controller, all on sim time. One /goal_pose at the corridor's far end (27, 0)
+// must give the World's goal-reached event on sim/events with no collision event, within the
 // scenario's time limit (sim time), and the controller must have driven (FOLLOWING cycles,
-// /cmd_vel above walking speed).
-// Then the clean exit issue 16 asks for: SIGINT to every node (as `amr launch` stops them), each
+// /cmd_vel above 0.3 m/s).
+// Then the clean exit issue 16 asks for: SIGINT to every node at once (Ctrl-C), each
 // exits 0 within 5 s, no process is left, and discovery shows no participant of theirs within 1 s
 // (less than the 2 s lease: each node deleted its own).
 #include <gtest/gtest.h>
@@ -46,6 +46,7 @@ TEST(SystemNavigation, CorridorStaticGoalPoseReachedWithoutCollisionThenCleanExi
   amr::test::ParticipantWatch participants(*probe.node);
   amr::test::SimGraphOptions o;
   o.sim_params = "config/params/demo.yaml";  // odom -> base_footprint from the odometry fusion
+  o.scenario_file = amr::test::sourceDir() + "/config/scenarios/corridor_static.yaml";
   o.sim_args = {"--param", "rate:=" + std::to_string(kRate)};
   o.odom_fusion = true;
   o.global_costmap = true;
