@@ -396,6 +396,10 @@ TEST(ControllerNode, FollowsThePlanMonitorStopsStaleCloudsAndEmptyPlanGiveZero) 
   EXPECT_LT(odom_hz, 60.0);
   EXPECT_GE(rig.diags["control"].number("stopped_by_monitor"), 5.0);
   EXPECT_GE(rig.diags["control"].number("zero_no_path"), 5.0);
+  // Clouds at 10 Hz for seconds: each made a cycle of its own.
+  EXPECT_GE(rig.diags["control"].number("cycles_on_points"), 20.0);
+  EXPECT_GE(rig.diags["control"].number("cycles"),
+            rig.diags["control"].number("cycles_on_points") + 20.0);
   EXPECT_EQ(rig.diags["control"].values["algorithm"], "dapf");
   ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
 }
