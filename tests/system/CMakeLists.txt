@@ -1,10 +1,11 @@
 # System tests: the whole navigation graph as processes over DDS on loopback (own domain), the
 # simulator in the robot's place (issue 15's process test, issue 16's clean exit). Label
-# "system": one goal on corridor_static takes about 70 s of wall time at real time.
+# "system": one goal on corridor_static, about 70 s of sim time at twice real time, so about 40 s
+# of wall time (a failing run ends at the scenario's 120 s limit, 60 s of wall time).
 amr_add_test(test_system_navigation
   SOURCES test_system_navigation.cpp
   DEPS amr::amr_runtime
-  TIMEOUT 300
+  TIMEOUT 240
   LABELS system)
 target_include_directories(test_system_navigation PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_system_navigation amr_simulator amr_robot_state_publisher amr_odom_fusion
