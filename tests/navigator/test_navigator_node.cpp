@@ -410,9 +410,11 @@ TEST(NavigatorNode, GoalSucceedsThroughThePlannerAndTheController) {
   peers.controller_stamp_offset_s = 0.0;
   peers.controller = K::FOLLOWING;
   // The steady 2 Hz status while it follows, with the controller's distance.
+  // About 5 in 2.5 s (not one per 10 Hz cycle: that would be 25).
   const std::size_t before = peers.statuses.size();
-  peers.spinFor(1600ms);
+  peers.spinFor(2500ms);
   EXPECT_GE(peers.statuses.size() - before, 3U);
+  EXPECT_LE(peers.statuses.size() - before, 8U);
   EXPECT_DOUBLE_EQ(peers.last("g1").distance_m, 3.0);
   EXPECT_TRUE(peers.cmds.empty()) << "the navigator leaves /cmd_vel to the controller";
 
