@@ -52,6 +52,7 @@ std::vector<cv::Point> footprintPixels(const PictureFrame& f,
   const double c = std::cos(pose.yaw_rad);
   const double s = std::sin(pose.yaw_rad);
   std::vector<cv::Point> px;
+  px.reserve(footprint.size());
   for (const auto& p : footprint)
     px.push_back(f.toPixel(pose.x_m + c * p.x() - s * p.y(), pose.y_m + s * p.x() + c * p.y()));
   return px;
