@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "clean_exit.hpp"
 #include "process.hpp"
+#include "stop.hpp"
 
 namespace amr::test {
 
@@ -124,7 +124,7 @@ class SimGraph {
     return out;
   }
   // Stops every node with `sig` at once (as `amr launch` does) and waits up to `timeout` for all
-  // of them: how each ended (clean_exit.hpp).
+  // of them: how each ended (stop.hpp).
   std::vector<ExitReport> stop(int sig = SIGINT,
                                std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
     return stopAll(processes(), sig, timeout);
