@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -14,7 +15,8 @@ namespace amr::navigator_node {
 namespace {
 
 using navigation::GoalState;
-constexpr double kRecentS = 5.0;  // a problem this recent makes its status WARN
+constexpr double kRecentS = 5.0;         // a problem this recent makes its status WARN
+constexpr std::size_t kCountedIds = 64;  // goal ids remembered so repeats are counted once
 
 double seconds(std::int64_t ns) {
   return static_cast<double>(ns) * 1e-9;
@@ -30,6 +32,16 @@ std::optional<navigation::RecoveryKind> recoveryKind(const std::string& name) {
     if (navigation::toString(k) == name) return k;
   }
   return std::nullopt;
+}
+
+// True the first time `id` is seen among the last `cap` ids kept in `seen` (a client repeats a
+// goal until it is answered, and repeats are answered again: counters count goals, not samples).
+bool firstTime(std::deque<std::string>& seen, const std::string& id, std::size_t cap) {
+  if (std::find(seen.begin(), seen.end(), id) != seen.end()) return false;
+  seen.push_back(id);
+  while (seen.size() > cap)
+    seen.pop_front();
+  return true;
 }
 
 navigation::Navigator makeNavigator(const navigation::NavigatorParams& p) {
@@ -203,7 +215,8 @@ NavigatorNode::NavigatorNode(Node& node, const Params& p)
 void NavigatorNode::onGoal(const msg::NavigationGoal& m) {
   ++goals_received_;
   const navigation::Goal g = fromMsg(m);
-  if (!isFinite(g)) goals_invalid_.note(node_.nowNs(), "goal '" + g.goal_id + "': not finite");
+  if (!isFinite(g) && firstTime(invalid_ids_, g.goal_id, kCountedIds))
+    goals_invalid_.note(node_.nowNs(), "goal '" + g.goal_id + "': not finite");
   navigator_.submitGoal(g);
   cycle();  // the answer goes out now
 }
@@ -277,7 +290,9 @@ void NavigatorNode::apply(const navigation::NavigatorOutput& out) {
   for (const auto& n : out.notices)
     node_.log().info("{}", n);
   for (const auto& s : out.publish) {
-    switch (s.state) {
+    const bool first_end =
+        navigation::isTerminal(s.state) && firstTime(ended_ids_, s.goal_id, kCountedIds);
+    switch (first_end || s.state == GoalState::kAccepted ? s.state : GoalState::kIdle) {
       case GoalState::kAccepted:
         ++accepted_;
         break;
@@ -296,7 +311,7 @@ void NavigatorNode::apply(const navigation::NavigatorOutput& out) {
       default:
         break;
     }
-    if (navigation::isTerminal(s.state)) {
+    if (first_end) {
       last_end_ = "'" + s.goal_id + "' " + std::string(navigation::toString(s.state)) +
                   (s.reason.empty() ? "" : ": " + s.reason);
     }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -82,6 +83,8 @@ class NavigatorNode {
   // Inputs.
   std::uint64_t goals_received_ = 0;
   InputProblem goals_invalid_;  // non-finite pose or tolerances (rejected by the navigator)
+  std::deque<std::string> invalid_ids_;  // counted once per goal id, not per repeat
+  std::deque<std::string> ended_ids_;    // ends counted (repeats are answered again)
   std::uint64_t cancels_received_ = 0;
   std::uint64_t planner_statuses_ = 0;
   std::uint64_t controller_statuses_ = 0;

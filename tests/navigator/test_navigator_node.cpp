@@ -9,6 +9,7 @@
 // the real navigator exits 0 and 4.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -221,6 +222,12 @@ class Peers {
     }
     if (Clock::now() - last_repeat_ < 200ms) return;
     last_repeat_ = Clock::now();
+    publishGoal();
+  }
+
+ public:
+  // The last goal once more (a client that repeats after its answer).
+  void publishGoal() {
     amr::msg::NavigationGoal m{};
     amr::dds::borrow(m.goal_id, goal_.id);
     amr::dds::borrow(m.client_id, client_);
@@ -232,6 +239,7 @@ class Peers {
     goal_pub_->publish(m);
   }
 
+ private:
   // odom -> base_footprint, so the navigator's cloud intake knows the robot's frame.
   void publishTf() {
     amr::msg::TransformStamped t{};
@@ -606,7 +614,19 @@ TEST(NavigatorNode, NanGoalIsRejectedAndCounted) {
   ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("nan", S::REJECTED); })) << nav.output();
   EXPECT_EQ(peers.last("nan").reason, "goal pose is not finite");
   EXPECT_TRUE(peers.planner_goals.empty()) << "never reaches the planner";
-  ASSERT_TRUE(peers.spinUntil([&] { return peers.diag("goals", "invalid") == 1; })) << nav.output();
+  // Repeats are answered again, and counted as one goal.
+  peers.publishGoal();
+  peers.publishGoal();
+  ASSERT_TRUE(peers.spinUntil([&] {
+    return std::count_if(peers.statuses.begin(), peers.statuses.end(),
+                         [](const SeenStatus& st) { return st.goal_id == "nan"; }) >= 3;
+  })) << nav.output();
+  EXPECT_EQ(peers.states("nan"), std::vector<std::uint8_t>{S::REJECTED});
+  peers.spinFor(500ms);  // a diagnostics period after the repeats
+  ASSERT_TRUE(peers.spinUntil([&] {
+    return peers.diag("goals", "received") >= 3 && peers.diag("goals", "invalid") == 1;
+  })) << nav.output();
+  EXPECT_EQ(peers.diag("goals", "rejected"), 1);
   // Still serving: a good goal after it.
   peers.sendGoal("good", 1.0, 1.0);
   ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("good", S::FOLLOWING); })) << nav.output();
