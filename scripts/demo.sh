@@ -7,13 +7,14 @@
 # success, time, path length, minimum clearance, collisions, replans, CPU) in
 # demo-output/<UTC time>/, with the graph's log (launch.log). The CPU figure is the navigation
 # nodes together (every launched node but the simulator), from /proc, in % of one core.
-# Environment: AMR_DEMO_GOAL ("27 0 3.14159"), AMR_DEMO_TIMEOUT_S (180), AMR_DEMO_OUTPUT
-# (demo-output). Exit code: amr goal's (0 SUCCEEDED, 2 FAILED, 3 timeout, 4 REJECTED), 1 when the
+# Environment: AMR_DEMO_SCENARIO (moving_headon; any cim_lab scenario of config/scenarios),
+# AMR_DEMO_GOAL ("27 0 3.14159"), AMR_DEMO_TIMEOUT_S (180), AMR_DEMO_OUTPUT (demo-output). Exit code: amr goal's (0 SUCCEEDED, 2 FAILED, 3 timeout, 4 REJECTED), 1 when the
 # graph did not come up.
 set -euo pipefail
 BIN=$(readlink -f "${1:?usage: demo.sh BUILD_BIN_DIR}")
 read -r -a GOAL <<<"${AMR_DEMO_GOAL:-27 0 3.14159}"
 TIMEOUT_S=${AMR_DEMO_TIMEOUT_S:-180}
+SCENARIO=${AMR_DEMO_SCENARIO:-moving_headon}
 cd "$(dirname "$(readlink -f "$0")")/.."
 
 out="${AMR_DEMO_OUTPUT:-demo-output}/$(date -u +%Y%m%d-%H%M%S)"
@@ -21,7 +22,8 @@ mkdir -p "$out"
 out=$(readlink -f "$out")
 log="$out/launch.log"
 
-"$BIN/amr" launch config/launch/sim.yaml >"$log" 2>&1 &
+"$BIN/amr" launch config/launch/sim.yaml \
+  --param simulator:scenario_file:="config/scenarios/$SCENARIO.yaml" >"$log" 2>&1 &
 launch_pid=$!
 report_pid=
 stop_report() {
@@ -42,7 +44,7 @@ start_s=$SECONDS
 
 # The graph is up when the localization has a pose in the map, the planner's costmap is there and
 # the navigator is on the domain (it publishes no status before a goal).
-echo "=== graph: amr launch config/launch/sim.yaml (log: $log)"
+echo "=== graph: amr launch config/launch/sim.yaml, scenario $SCENARIO (log: $log)"
 wait_for() {  # topic, seconds
   if ! "$BIN/amr" topic echo "$1" --once --no-arr --timeout "$2" >/dev/null 2>&1; then
     echo "demo: no $1 within $2 s; the graph's log:" >&2
@@ -72,12 +74,12 @@ trap - EXIT
 
 json="$out/run.json"
 field() { sed -n "s/^  \"$1\": \(.*\),\?$/\1/p" "$json" | sed 's/,$//' | head -n 1; }
-echo "=== summary after $((SECONDS - start_s)) s (scenario moving_headon)"
+echo "=== summary after $((SECONDS - start_s)) s (scenario $SCENARIO)"
 if [ -f "$json" ]; then
   echo "  outcome:          $(field outcome) $(field reason)"
   echo "  time:             $(field time_s) s (navigator), driven $(field path_length_m) m" \
     "(first plan $(field planned_length_m) m)"
-  echo "  min clearance:    $(field min_clearance_m) m (robot footprint to the box, ground truth)"
+  echo "  min clearance:    $(field min_clearance_m) m (robot footprint to an obstacle, ground truth)"
   echo "  collisions:       $(field collisions)"
   echo "  replans:          $(field replans)"
   echo "  CPU:              $(field cpu_percent_one_core) % of one core (navigation nodes" \

@@ -77,7 +77,8 @@ TEST(DrawRun, EveryLayerAtItsPixels) {
   EXPECT_EQ(at(img, f, 2.0, 0.5), col::kFirstPlan);
   EXPECT_EQ(at(img, f, 2.0, 1.5), col::kLastReplan);
   EXPECT_EQ(at(img, f, 2.0, 1.0), col::kTrajectory);
-  EXPECT_EQ(at(img, f, 8.5, 2.0), col::kObstacleTruth);  // the box's path
+  EXPECT_EQ(at(img, f, 8.5, 2.0), col::kObstacleTruth);   // the box's path
+  EXPECT_EQ(at(img, f, 0.0, 2.25), col::kObstacleTruth);  // its outline at the end, (0, 2)
   EXPECT_EQ(at(img, f, 9.0, 3.0), col::kOldTrack);
   EXPECT_EQ(at(img, f, 3.0, 3.0), col::kTrack);
   EXPECT_EQ(at(img, f, 6.0, 3.5), col::kFree);            // a static track is not drawn

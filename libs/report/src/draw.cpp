@@ -167,6 +167,9 @@ cv::Mat drawRun(const RunRecord& run, const RunSummary& summary,
       obstacle_paths[o.name].emplace_back(o.x_m, o.y_m);
   for (const auto& [name, path] : obstacle_paths)
     drawPolyline(img, f, path, scalar(colour::kObstacleTruth), 1);
+  if (!run.obstacles.empty())  // where they were last (static ones have no path to show)
+    for (const auto& o : run.obstacles.back().obstacles)
+      drawObstacleOutline(img, f, o, scalar(colour::kObstacleTruth));
   // Tracks over time: older ones paler.
   if (!run.tracks.empty()) {
     const double t0 = run.tracks.front().t_s;

@@ -1,7 +1,8 @@
 // The picture of a run (libs/report/README.md): the map, each plan (the first
-// dark blue, later replans lighter), the true trajectory (green), the obstacles' true paths (red),
-// the tracks over time (orange, darker when newer), collisions (red crosses) and the closest
-// approach (magenta: robot footprint, obstacle, the line between, the clearance as text).
+// dark blue, later replans lighter), the true trajectory (green), the obstacles' true paths and
+// last outlines (red), the tracks over time (orange, darker when newer), collisions (red crosses)
+// and the closest approach (magenta: robot footprint, obstacle, the line between, the clearance as
+// text).
 #pragma once
 
 #include <string>
