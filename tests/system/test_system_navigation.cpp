@@ -111,10 +111,11 @@ TEST(SystemNavigation, CorridorStaticGoalPoseReachedWithoutCollisionThenCleanExi
   const auto* collision = probe.firstEvent(SimEvent::COLLISION);
   std::printf(
       "goal %s at sim %.1f s (%.1f s after the goal was sent), robot at (%.2f, %.2f), %.1f m "
-      "travelled; wall %.1f s at rate %.1f\n",
+      "travelled; wall %.1f s at rate %.1f (sim %.1f s over it: the CPU kept x%.2f)\n",
       goal != nullptr ? "reached" : "NOT reached", goal != nullptr ? goal->t_s : probe.simSeconds(),
       (goal != nullptr ? goal->t_s : probe.simSeconds()) - goal_sent_s, probe.truth_x,
-      probe.truth_y, probe.travelled_m, wall_s, kRate);
+      probe.truth_y, probe.travelled_m, wall_s, kRate, probe.simSeconds(),
+      probe.simSeconds() / wall_s);
   std::printf("closest approach (controller, footprint to the nearest point): %.3f m\n",
               probe.min_clearance_m);
   std::printf(
