@@ -178,6 +178,12 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
   num(r, "stop_distance_m", k.stop_distance_m, "min_speed_factor at this clearance or less", "m",
       0.0, 10.0);
   num(r, "min_speed_factor", k.min_speed_factor, "speed factor at stop_distance_m", "", 0.0, 1.0);
+  num(r, "approach_time_s", k.approach_time_s,
+      "field controllers: speed towards the nearest point of each direction <= (clearance - "
+      "approach_margin_m) / this; 0: off",
+      "s", 0.0, 10.0);
+  num(r, "approach_margin_m", k.approach_margin_m, "... the clearance kept at the end", "m", 0.0,
+      1.0);
   num(r, "goal_slow_distance_m", k.goal_slow_distance_m,
       "speed <= max_speed_mps x distance / this near the goal", "m", 0.0, 10.0);
   num(r, "min_goal_speed_mps", k.min_goal_speed_mps, "... but at least this", "m/s", 0.0, 5.0);

@@ -5,7 +5,8 @@
 //  - /cmd_vel drives along the path (vx > 0, vy and wz near 0, vx <= max_speed_mps), status
 //    FOLLOWING with the local goal on the path, local_goal_distance_m ahead;
 //  - a point in the stop zone in front: /cmd_vel zero, the status says the monitor stopped it
-//    (collision_ahead); the field's repulsion is off (dapf.eta_x 0), so only the monitor stops it;
+//    (collision_ahead); the field's repulsion and approach-speed limit are off (dapf.eta_x 0,
+//    approach_time_s 0), so only the monitor stops it;
 //  - no cloud for longer than monitor.max_age_s: zero, stale_data;
 //  - an empty /plan: zero, NO_PATH;
 //  - the footprint: from the URDF by default; a longer polygon parameter makes the monitor stop
@@ -310,11 +311,12 @@ bool isZero(const amr::msg::Twist& t) {
 
 TEST(ControllerNode, FollowsThePlanMonitorStopsStaleCloudsAndEmptyPlanGiveZero) {
   Rig rig;
-  // The field's repulsion off: the controller drives into the point, only the monitor stops it.
-  ChildProcess node(
-      bin("amr_controller"),
-      {"--name", "controller", "--params-file", source("config/params/controller.yaml"), "--param",
-       "dapf.eta_x:=0.0", "--param", "diagnostics_period_s:=0.5"});
+  // The field's repulsion and approach limit off: the controller drives into the point, only the
+  // monitor stops it.
+  ChildProcess node(bin("amr_controller"),
+                    {"--name", "controller", "--params-file",
+                     source("config/params/controller.yaml"), "--param", "dapf.eta_x:=0.0",
+                     "--param", "approach_time_s:=0.0", "--param", "diagnostics_period_s:=0.5"});
   ASSERT_TRUE(amr::test::spinUntil(
       *rig.node, [&] { return rig.matched(); }, 20s))
       << node.output();
@@ -438,7 +440,9 @@ void startFollowing(Rig& rig, ChildProcess& node, bool costmap = false) {
 // A point carried 0.8 m in front of the URDF's footprint (front edge 0.371 m): out of reach of
 // the monitor's zones within its 1 s horizon at 0.5 m/s, never slowed or stopped. A polygon
 // reaching 0.6 m further forward is 0.2 m from it: the controller slows for the clearance, but
-// the monitor's stop zone meets the point within the horizon, and it stops.
+// the monitor's stop zone meets the point within the horizon, and it stops. The gains this
+// depends on are set here, not taken from controller.yaml (tuned elsewhere): no repulsion, no
+// approach-speed limit, a 1 s horizon, slow-down margin 0.25 m, min speed factor 0.2.
 TEST(ControllerNode, FootprintFromTheUrdfOrThePolygonDecidesWhatTheMonitorStops) {
   struct Seen {
     std::uint64_t stops = 0, slows = 0;
@@ -449,7 +453,11 @@ TEST(ControllerNode, FootprintFromTheUrdfOrThePolygonDecidesWhatTheMonitorStops)
     Seen seen;
     std::vector<std::string> args{"--name",        "controller",
                                   "--params-file", source("config/params/controller.yaml"),
-                                  "--param",       "dapf.eta_x:=0.0"};
+                                  "--param",       "dapf.eta_x:=0.0",
+                                  "--param",       "approach_time_s:=0.0",
+                                  "--param",       "monitor.horizon_s:=1.0",
+                                  "--param",       "monitor.slow_margin_m:=0.25",
+                                  "--param",       "min_speed_factor:=0.2"};
     args.insert(args.end(), extra.begin(), extra.end());
     ChildProcess node(bin("amr_controller"), args);
     startFollowing(rig, node);
@@ -470,12 +478,15 @@ TEST(ControllerNode, FootprintFromTheUrdfOrThePolygonDecidesWhatTheMonitorStops)
     return seen;
   };
   const Seen urdf = run({});
-  EXPECT_NEAR(urdf.clearance_m, 0.8, 0.02) << "the URDF's front edge";
+  // The robot drives up to 0.06 m (0.5 m/s, 120 ms) between a cloud and the status read last.
+  EXPECT_GT(urdf.clearance_m, 0.74) << "the URDF's front edge";
+  EXPECT_LE(urdf.clearance_m, 0.801);
   EXPECT_EQ(urdf.stops, 0U);
   EXPECT_EQ(urdf.slows, 0U);
   const Seen longer =
       run({"--param", "footprint:=[-0.371, -0.285, 0.971, -0.285, 0.971, 0.285, -0.371, 0.285]"});
-  EXPECT_NEAR(longer.clearance_m, 0.2, 0.02) << "the polygon's front edge";
+  EXPECT_GT(longer.clearance_m, 0.14) << "the polygon's front edge";
+  EXPECT_LE(longer.clearance_m, 0.201);
   EXPECT_GT(longer.stops, 20U) << longer.slows << " slowed";
 }
 
@@ -483,10 +494,10 @@ TEST(ControllerNode, CostmapLethalCellsAreTheObstaclePoints) {
   Rig rig;
   rig.clouds_on = false;
   rig.costmap_on = true;
-  ChildProcess node(
-      bin("amr_controller"),
-      {"--name", "controller", "--params-file", source("config/params/controller.yaml"), "--param",
-       "dapf.eta_x:=0.0", "--param", "obstacle_source:=costmap"});
+  ChildProcess node(bin("amr_controller"),
+                    {"--name", "controller", "--params-file",
+                     source("config/params/controller.yaml"), "--param", "dapf.eta_x:=0.0",
+                     "--param", "approach_time_s:=0.0", "--param", "obstacle_source:=costmap"});
   startFollowing(rig, node, true);
   if (HasFatalFailure()) return;
   EXPECT_EQ(rig.cloud_stamps.count(rig.status.points_stamp_ns), 1U) << "a costmap's stamp";
