@@ -76,10 +76,11 @@ TEST(SystemNavigation, CorridorStaticGoalPoseReachedWithoutCollisionThenCleanExi
       << output();
   const double goal_sent_s = probe.simSeconds();
 
-  // Until the goal is reached, or a collision, or the time limit (sim time); the wall guard only
-  // ends a stalled simulator.
-  const auto wall_limit = std::chrono::milliseconds(
-      static_cast<long long>(1000.0 * (kTimeLimitS / kRate * 1.5 + 30.0)));
+  // Until the goal is reached, or a collision, or the time limit (sim time). The wall guard
+  // (150 s at x2, under the ctest timeout) only ends a simulator the CPU slowed below x0.8; the
+  // first line printed then shows the factor it kept.
+  const auto wall_limit =
+      std::chrono::milliseconds(static_cast<long long>(1000.0 * (kTimeLimitS / kRate * 2.5)));
   probe.spinUntil(
       [&] {
         return probe.firstEvent(SimEvent::GOAL_REACHED) != nullptr ||
