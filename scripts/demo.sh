@@ -90,8 +90,11 @@ if [ -f "$json" ]; then
 else
   echo "  no report (see $out/report.log)"
 fi
-if [ "$goal_rc" = 0 ]; then
-  echo "=== demo: goal SUCCEEDED"
+collisions=$( [ -f "$json" ] && field collisions || echo "?")
+if [ "$goal_rc" = 0 ] && [ "$collisions" = 0 ]; then
+  echo "=== demo: goal SUCCEEDED, no collision"
+elif [ "$goal_rc" = 0 ]; then
+  echo "=== demo: goal SUCCEEDED, but with $collisions collision(s) (sim/events)"
 else
   echo "=== demo: goal did not succeed (amr goal exit code $goal_rc; see $log)"
 fi
