@@ -210,6 +210,17 @@ NavigatorNode::NavigatorNode(Node& node, const Params& p)
   diagnostics_.add("goals", [this](DiagnosticStatusBuilder& s) { reportGoals(s); });
   diagnostics_.add("inputs", [this](DiagnosticStatusBuilder& s) { reportInputs(s); });
   setEnable(EnableState{});  // latched: a controller that joins sees the navigator's "off"
+  node.onTimeJump([this](const TimeJump& j) { onTimeJump(j); });
+}
+
+void NavigatorNode::onTimeJump(const TimeJump& j) {
+  ++time_jumps_;
+  node_.log().warn("the clock jumped back {:.3f} s", seconds(j.previous_ns - j.current_ns));
+  if (!navigator_.hasActiveGoal()) return;
+  // A simulator restart or a bag loop: the world the goal was for has gone. Ended at the time
+  // before the jump, so its elapsed time stays true; what follows runs on the new time.
+  navigator_.cancel({"", "the navigator: the clock jumped back"});
+  apply(navigator_.update(seconds(j.previous_ns)));
 }
 
 void NavigatorNode::onGoal(const msg::NavigationGoal& m) {
@@ -407,6 +418,7 @@ void NavigatorNode::reportGoals(DiagnosticStatusBuilder& s) {
   s.add("recoveries_run", recoveries_run_);
   s.add("costmap_clears", costmap_clears_);
   s.add("plans_cleared", plans_cleared_);
+  s.add("clock_jumps_back", time_jumps_);
   s.add("statuses_published", statuses_published_);
   s.add("controller_enabled", enable_.enabled);
   if (!last_end_.empty()) s.add("last_end", last_end_);

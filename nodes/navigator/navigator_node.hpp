@@ -9,6 +9,7 @@
 //    check).
 //  - a timer at rate_hz runs Navigator::update(); a goal, a cancel and a planner answer run it at
 //    once (the acknowledgement does not wait for the timer).
+//  - the node clock going back (a simulator restart) cancels the active goal.
 //  - outputs: planner/goal (a plan request per attempt, cancel = TRUE when a recovery starts
 //    or the goal ends); controller/enable (latched, on change: on only while FOLLOWING, with
 //    the goal's tolerances); /cmd_vel only while a recovery runs (then one zero);
@@ -65,6 +66,7 @@ class NavigatorNode {
   void onOdometry(const msg::Odometry& m);
   void onTracks(const msg::TrackedObstacleArray& m);
   void onCloud(const tf_ros::CloudInFrame& in);
+  void onTimeJump(const TimeJump& j);
   void cycle();
   void apply(const navigation::NavigatorOutput& out);
   void clearPlan(std::int64_t now_ns);
@@ -103,6 +105,7 @@ class NavigatorNode {
   std::uint64_t recoveries_run_ = 0;
   std::uint64_t costmap_clears_ = 0;
   std::uint64_t plans_cleared_ = 0;  // planner goal cleared and an empty /plan sent
+  std::uint64_t time_jumps_ = 0;     // the node clock went back (the active goal is canceled)
   std::uint64_t statuses_published_ = 0;
   std::string last_end_;  // the last goal that ended, and how
   bool recovery_twist_sent_ = false;

@@ -44,6 +44,7 @@ struct SeenStatus {
   std::string reason;
   double distance_m = 0.0;
   std::uint32_t recoveries = 0;
+  double elapsed_s = 0.0;
 };
 
 struct SeenPlannerGoal {
@@ -82,6 +83,7 @@ class Peers {
     cloud_pub_ = node->createPublisher(amr::topics::kScanPoints);
     tracks_pub_ = node->createPublisher(amr::topics::kTrackedObstacles);
     tf_pub_ = node->createPublisher(amr::topics::kTfStatic);
+    clock_pub_ = node->createPublisher(amr::topics::kClock);
     publishTf();
     // Deeper than the catalogue's keep-last-1 reader: the test sees every status of a burst
     // (ACCEPTED and PLANNING go out back to back).
@@ -92,7 +94,7 @@ class Peers {
         [this](const amr::msg::NavigationStatus& m, const amr::dds::SampleInfo&) {
           statuses.push_back({std::string(amr::dds::view(m.goal_id)), m.state,
                               std::string(amr::dds::view(m.reason)), m.distance_remaining_m,
-                              m.recoveries});
+                              m.recoveries, m.elapsed_s});
         });
     planner_goal_sub_ = node->createSubscription(
         amr::topics::kPlannerGoal,
@@ -207,6 +209,8 @@ class Peers {
   std::optional<double> obstacle_x;
   // A moving track 1 m ahead of the robot on /tracked_obstacles (odom) at 10 Hz, while set.
   bool track = false;
+  // /clock, advanced 20 ms per tick, while set (for a navigator with use_sim_time).
+  std::optional<std::int64_t> sim_clock_ns;
 
  private:
   struct Goal {
@@ -339,6 +343,12 @@ class Peers {
     o.pose.pose.orientation.z = std::sin(yaw / 2.0);
     o.pose.pose.orientation.w = std::cos(yaw / 2.0);
     odom_pub_->publish(o);
+    if (sim_clock_ns) {
+      *sim_clock_ns += 20'000'000;
+      amr::msg::Clock c{};
+      c.clock = amr::toTimeMsg(*sim_clock_ns);
+      clock_pub_->publish(c);
+    }
     if (++ticks_ % 5 == 0) publishObstacles();
     if (!controller) return;
     amr::msg::ControllerStatus c{};
@@ -367,6 +377,7 @@ class Peers {
   std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::TrackedObstacleArray>> tracks_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::TFMessage>> tf_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::Clock>> clock_pub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::NavigationStatus>> status_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::PlannerGoal>> planner_goal_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerEnable>> enable_sub_;
@@ -630,6 +641,33 @@ TEST(NavigatorNode, NanGoalIsRejectedAndCounted) {
   // Still serving: a good goal after it.
   peers.sendGoal("good", 1.0, 1.0);
   ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("good", S::FOLLOWING); })) << nav.output();
+  nav.signal(SIGINT);
+  EXPECT_EQ(nav.wait(10s), 0) << nav.output();
+}
+
+// A simulator restart: /clock going back cancels the running goal (its world has gone), with
+// the elapsed time up to the jump; the navigator takes goals on the new time.
+TEST(NavigatorNode, ClockJumpBackCancelsTheActiveGoal) {
+  Peers peers;
+  peers.sim_clock_ns = 100'000'000'000;
+  ChildProcess nav(bin("amr_navigator"), navigatorArgs({"--param", "use_sim_time:=true"}));
+  peers.spinFor(300ms);  // the navigator's clock runs
+  peers.sendGoal("before", 3.0, 0.0);
+  ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("before", S::FOLLOWING); }))
+      << nav.output();
+  peers.spinFor(500ms);
+  peers.sim_clock_ns = 5'000'000'000;
+  ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("before", S::CANCELED); }))
+      << nav.output();
+  EXPECT_EQ(peers.last("before").reason, "canceled by the navigator: the clock jumped back");
+  EXPECT_GT(peers.last("before").elapsed_s, 0.3) << "up to the jump, not negative";
+  EXPECT_LT(peers.last("before").elapsed_s, 10.0);
+  ASSERT_TRUE(peers.spinUntil([&] { return !peers.enables.back().enabled; }));
+  peers.sendGoal("after", 3.0, 0.0);
+  ASSERT_TRUE(peers.spinUntil([&] { return peers.reached("after", S::FOLLOWING); }))
+      << nav.output();
+  ASSERT_TRUE(peers.spinUntil([&] { return peers.diag("goals", "clock_jumps_back") == 1; }))
+      << nav.output();
   nav.signal(SIGINT);
   EXPECT_EQ(nav.wait(10s), 0) << nav.output();
 }
