@@ -22,9 +22,9 @@ using amr::simulation::ObstacleSpec;
 using amr::simulation::ScenarioSpec;
 using amr::simulation::ShapeKind;
 
-const std::vector<std::string> kShipped = {"corridor_static", "narrow_passage", "moving_headon",
-                                           "crossing",        "low_obstacle",   "office_tour",
-                                           "office_person"};
+const std::vector<std::string> kShipped = {"corridor_static", "narrow_passage",  "moving_headon",
+                                           "crossing",        "low_obstacle",    "office_tour",
+                                           "office_person",   "corridor_blocked"};
 
 constexpr double kSampleStepM = 0.02;
 constexpr double kTimeStepS = 0.05;
@@ -164,6 +164,22 @@ TEST(CorridorStatic, TwoBoxesACylinderAndASphereInTheCorridor) {
   EXPECT_EQ(kinds.count(ShapeKind::kBox), 2U);
   EXPECT_EQ(kinds.count(ShapeKind::kCylinder), 1U);
   EXPECT_EQ(kinds.count(ShapeKind::kSphere), 1U);
+}
+
+TEST(CorridorBlocked, AWallAcrossTheCorridorWestOfEveryDoor) {
+  const ScenarioSpec s = load("corridor_blocked");
+  ASSERT_EQ(s.obstacles.size(), 1U);
+  const auto& wall = s.obstacles[0];
+  ASSERT_EQ(wall.shape.kind, ShapeKind::kBox);
+  EXPECT_EQ(wall.motion.kind, amr::simulation::MotionKind::kStatic);
+  EXPECT_TRUE(insideCorridor(wall, wall.pose));
+  // Far less than the robot's width is left at either corridor wall (y -1 .. 1).
+  EXPECT_LT(1.0 - (wall.pose.y + 0.5 * wall.shape.size_y_m), 0.05);
+  EXPECT_LT((wall.pose.y - 0.5 * wall.shape.size_y_m) + 1.0, 0.05);
+  // Between the start and the first door (S1's at x 3 .. 4.5): no room leads around it.
+  EXPECT_GT(wall.pose.x - 0.5 * wall.shape.size_x_m, s.start.x);
+  EXPECT_LT(wall.pose.x + 0.5 * wall.shape.size_x_m, 3.0);
+  EXPECT_GT(s.goals.back().x, wall.pose.x);
 }
 
 TEST(NarrowPassage, GapIsAboutTwentyCentimetresWiderThanTheRobot) {
