@@ -287,10 +287,11 @@ std::vector<RunResult> runAll(const std::filesystem::path& scenario, NavigationS
   // Debugging: AMR_NAV_TRACE=1 prints the stack's trace lines.
   if (const char* t = std::getenv("AMR_NAV_TRACE"); t != nullptr && std::string(t) == "1")
     config.trace = [](const std::string& line) { std::printf("  %s\n", line.c_str()); };
-  std::vector<RunResult> runs;
-  for (const std::uint64_t seed : seeds())
-    runs.push_back(amr::harness::runScenario(scenario, seed, config));
   const auto s = seeds();
+  std::vector<RunResult> runs;
+  runs.reserve(s.size());
+  for (const std::uint64_t seed : s)
+    runs.push_back(amr::harness::runScenario(scenario, seed, config));
   std::printf("%s\n", amr::harness::formatRuns(title, s, runs).c_str());
   std::fflush(stdout);
   return runs;

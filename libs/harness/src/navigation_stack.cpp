@@ -437,7 +437,10 @@ void NavigationStack::Impl::onStep(const StepOutput& out, Harness& h) {
   result_.min_clearance_m =
       std::min(result_.min_clearance_m, clearance_.clearance(truth, obstacles));
   for (const auto& e : out.events) {
-    if (e.kind == simulation::EventKind::kCollision) ++result_.collisions;
+    if (e.kind == simulation::EventKind::kCollision) {
+      ++result_.collisions;
+      result_.collision_events.push_back(e);
+    }
     if (e.kind == simulation::EventKind::kGoalReached && !result_.success) {
       result_.success = true;
       result_.time_to_goal_s = 1e-9 * static_cast<double>(e.stamp_ns);
@@ -612,15 +615,17 @@ void NavigationStack::Impl::controlTick(Harness& h) {
     next_trace_ns_ = now + std::llround(config_.trace_period_s * 1e9);
     const Pose2 t = h.world().truth().pose;
     char line[320];
-    std::snprintf(line, sizeof line,
-                  "t %6.2f truth (%6.2f %5.2f %5.2f) %-10s cmd (%5.2f %5.2f %5.2f) monitor %s/%s "
-                  "ttc %.2f clear %.2f lg (%.2f %.2f) esc %d tracks %zu",
-                  1e-9 * static_cast<double>(now), t.x, t.y, t.yaw,
-                  std::string(control::toString(st)).c_str(), command_.vx, command_.vy, command_.wz,
-                  std::string(control::toString(m.state)).c_str(),
-                  std::string(control::toString(m.reason)).c_str(), m.time_to_collision_s,
-                  last_control_.min_clearance_m, last_control_.local_goal_m.x(),
-                  last_control_.local_goal_m.y(), last_control_.escapes, tracks_.size());
+    std::snprintf(
+        line, sizeof line,
+        "t %6.2f truth (%6.2f %5.2f %5.2f) %-10s cmd (%5.2f %5.2f %5.2f) monitor %s/%s "
+        "ttc %.2f clear %.2f lg (%.2f %.2f) esc %d tracks %zu loc_err %.3f",
+        1e-9 * static_cast<double>(now), t.x, t.y, t.yaw,
+        std::string(control::toString(st)).c_str(), command_.vx, command_.vy, command_.wz,
+        std::string(control::toString(m.state)).c_str(),
+        std::string(control::toString(m.reason)).c_str(), m.time_to_collision_s,
+        last_control_.min_clearance_m, last_control_.local_goal_m.x(),
+        last_control_.local_goal_m.y(), last_control_.escapes, tracks_.size(),
+        map_to_odom_ ? ((*map_to_odom_ * pose).translation() - t.translation()).norm() : -1.0);
     config_.trace(line);
     const control::ForceTerms& f = last_control_.forces;
     std::snprintf(line, sizeof line,
@@ -701,7 +706,7 @@ std::filesystem::path writeHeadonScenario(double box_speed_mps, const std::files
   char speed[32];
   std::snprintf(speed, sizeof speed, "%.2f", box_speed_mps);
   const double leg_s = 14.0 / box_speed_mps;  // x 20 -> 6
-  const auto path = dir / ("moving_headon_" + std::string(speed) + ".yaml");
+  auto path = dir / ("moving_headon_" + std::string(speed) + ".yaml");
   std::ofstream f(path);
   f << "name: moving_headon_" << speed << "\n"
     << "description: moving_headon with the box at " << speed << " m/s\n"
@@ -723,9 +728,9 @@ std::string formatRuns(const std::string& title, std::span<const std::uint64_t> 
                        std::span<const RunResult> runs) {
   std::string out = title + "\n";
   char line[256];
-  std::snprintf(line, sizeof line, "%6s %7s %10s %14s %8s %9s %7s %7s %9s %9s\n", "seed", "success",
-                "collisions", "min_clear_m", "time_s", "path_m", "replans", "escapes", "mon_stops",
-                "loc_err_m");
+  std::snprintf(line, sizeof line, "%6s %7s %10s %14s %8s %9s %7s %7s %9s %9s  %s\n", "seed",
+                "success", "collisions", "min_clear_m", "time_s", "path_m", "replans", "escapes",
+                "mon_stops", "loc_err_m", "first collision");
   out += line;
   int ok = 0;
   int collisions = 0;
@@ -733,12 +738,20 @@ std::string formatRuns(const std::string& title, std::span<const std::uint64_t> 
     const RunResult& r = runs[i];
     ok += r.success ? 1 : 0;
     collisions += r.collisions;
-    std::snprintf(line, sizeof line, "%6llu %7s %10d %14.3f %8.1f %9.2f %7d %7d %9d %9.3f\n",
+    std::snprintf(line, sizeof line, "%6llu %7s %10d %14.3f %8.1f %9.2f %7d %7d %9d %9.3f",
                   static_cast<unsigned long long>(i < seeds.size() ? seeds[i] : 0),
                   r.success ? "yes" : "NO", r.collisions, r.min_clearance_m,
                   r.success ? r.time_to_goal_s : r.duration_s, r.path_length_m, r.replans,
                   r.escape_starts, r.monitor_stop_cycles, r.max_localization_error_m);
     out += line;
+    if (!r.collision_events.empty()) {
+      const simulation::SimEvent& e = r.collision_events.front();
+      std::snprintf(line, sizeof line, "  %.1f s %s at (%.2f, %.2f)",
+                    1e-9 * static_cast<double>(e.stamp_ns), e.detail.c_str(), e.robot_pose.x,
+                    e.robot_pose.y);
+      out += line;
+    }
+    out += "\n";
   }
   std::snprintf(line, sizeof line, "  %d/%zu reached, %d collisions\n", ok, runs.size(),
                 collisions);

@@ -82,8 +82,9 @@ HarnessConfig navigationHarnessConfig(const std::filesystem::path& scenario_file
                                       std::uint64_t seed);
 
 struct RunResult {
-  bool success = false;  // the World reported the goal reached
-  int collisions = 0;    // World collision events
+  bool success = false;                                // the World reported the goal reached
+  int collisions = 0;                                  // World collision events
+  std::vector<simulation::SimEvent> collision_events;  // when, with what ("wall" or a name)
   // True footprint (the World's collision rectangle at the true pose) to the map's occupied
   // cells and the obstacles' true shapes, 2D, every step; capped at 5 m.
   double min_clearance_m = std::numeric_limits<double>::infinity();
