@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <iostream>
 #include <set>
 #include <string>
 #include <vector>
@@ -21,10 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Nodes whose executable another engineer is still writing: their check is skipped (and said so)
-// until the executable is built; any other missing executable fails.
-const std::set<std::string> kPendingExecutables = {"amr_navigator"};
-
 constexpr const char* kProbe = "zz_launch_file_check";
 
 void checkLaunchFile(const std::string& relative, const std::set<std::string>& expected) {
@@ -35,11 +30,6 @@ void checkLaunchFile(const std::string& relative, const std::set<std::string>& e
     SCOPED_TRACE(relative + ": " + node.fullName());
     executables.insert(node.executable);
     const std::string exe = amr::test::binDir() + "/" + node.executable;
-    if (!fs::exists(exe) && kPendingExecutables.count(node.executable) != 0) {
-      std::cout << "[ skipped  ] " << node.fullName() << ": " << node.executable
-                << " is not built yet\n";
-      continue;
-    }
     ASSERT_TRUE(fs::is_regular_file(exe)) << exe << " is not built";
     if (!node.params_file.empty()) {
       ASSERT_TRUE(fs::is_regular_file(node.params_file)) << node.params_file;
@@ -94,4 +84,24 @@ TEST(ShippedLaunchFiles, SimAndRobotGraphsRunTheSameNavigationNodes) {
       robot_nodes.emplace_back(n.name, n.params_file);
   EXPECT_EQ(sim_nodes, robot_nodes);
   EXPECT_EQ(sim_nodes.size(), 9u);
+}
+
+TEST(ShippedLaunchFiles, TheProbeSeesABadLaunchParameter) {
+  // The check above would fail for a launch file's bad value: the node names it, not the probe.
+  auto d = al::parseLaunchFile(amr::test::sourceDir() + "/config/launch/sim.yaml");
+  al::applyParameterOverride(d, "planner:max_rate_hz:=fast");
+  for (const auto& node : d.nodes) {
+    if (node.name != "planner") continue;
+    std::vector<std::string> args = al::nodeArguments(node);
+    args.push_back("--param");
+    args.push_back(std::string(kProbe) + ":=0");
+    const auto result = amr::test::runCommand(amr::test::binDir() + "/" + node.executable, args,
+                                              std::chrono::seconds(20));
+    EXPECT_EQ(result.code, 2) << result.output;
+    EXPECT_NE(result.output.find("max_rate_hz"), std::string::npos) << result.output;
+    // Both refused (the registry reports every problem): more than the probe's one line.
+    EXPECT_GT(std::count(result.output.begin(), result.output.end(), '\n'), 1) << result.output;
+    return;
+  }
+  FAIL() << "no planner in sim.yaml";
 }
