@@ -16,7 +16,8 @@
 // stamp of the points its cycle used (points_stamp). Per scan the bench measures the time from
 // publishing the scan to receiving the first controller/status whose points are that new (the
 // cycle that used it), and to the last /cmd_vel received by then (the cycle sends /cmd_vel just
-// before its status).
+// before its status); and, to split the path, to this process's receipt of the first
+// /scan_points that holds the scan (the fusion's part, one DDS hop more than the controller sees).
 // --timer-only runs the controller with cycle_on_points:=false (the 20 Hz timer alone).
 // Usage: amr_bench_control_latency [--scans N (600)] [--timer-only] [--free-odometry]
 #include <unistd.h>
@@ -100,6 +101,9 @@ class Bench {
     cmd_sub_ = node->createSubscription(
         amr::topics::kCmdVel,
         [this](const amr::msg::Twist&, const amr::dds::SampleInfo&) { last_cmd_ = Clock::now(); });
+    points_sub_ = node->createSubscription(
+        amr::topics::kScanPoints,
+        [this](const amr::msg::PointCloud2& m, const amr::dds::SampleInfo&) { onPoints(m); });
     status_sub_ = node->createSubscription(
         amr::topics::kControllerStatus,
         [this](const amr::msg::ControllerStatus& m, const amr::dds::SampleInfo&) { onStatus(m); });
@@ -114,7 +118,8 @@ class Bench {
   bool matched() const {
     return odom_pub_->matchedCount() > 0 && plan_pub_->matchedCount() > 0 &&
            front_pub_->matchedCount() > 0 && rear_pub_->matchedCount() > 0 &&
-           status_sub_->publisherCount() > 0 && cmd_sub_->publisherCount() > 0;
+           status_sub_->publisherCount() > 0 && cmd_sub_->publisherCount() > 0 &&
+           points_sub_->publisherCount() > 0;
   }
 
   void sendOdometry(std::int64_t stamp_ns) {
@@ -166,7 +171,10 @@ class Bench {
     amr::dds::borrow(m.ranges, front ? front_ranges_ : rear_ranges_);
     const auto sent = Clock::now();
     (front ? front_pub_ : rear_pub_)->publish(m);
-    if (measure) pending_[end] = sent;
+    if (measure) {
+      pending_[end] = sent;
+      pending_points_[end] = sent;
+    }
     ++sent_;
   }
 
@@ -204,12 +212,22 @@ class Bench {
   }
 
   std::unique_ptr<amr::Node> node;
-  std::vector<double> status_ms, cmd_ms;
+  std::vector<double> status_ms, cmd_ms, points_ms;
   std::size_t measured() const { return status_ms.size() + pending_.size(); }
   std::size_t unmatched() const { return pending_.size(); }
   std::uint64_t sent() const { return sent_; }
 
  private:
+  // The fusion's output as this process receives it: the first part of the path.
+  void onPoints(const amr::msg::PointCloud2& m) {
+    const auto received = Clock::now();
+    const auto end =
+        pending_points_.upper_bound(amr::toNanoseconds(m.header.stamp) + kMatchToleranceNs);
+    for (auto it = pending_points_.begin(); it != end; ++it)
+      points_ms.push_back(std::chrono::duration<double, std::milli>(received - it->second).count());
+    pending_points_.erase(pending_points_.begin(), end);
+  }
+
   void onStatus(const amr::msg::ControllerStatus& m) {
     const auto received = Clock::now();
     // A merged cloud holds the newest scan of each lidar and carries the newest one's stamp: a
@@ -229,7 +247,8 @@ class Bench {
   std::string front_frame_ = "lidar_front", rear_frame_ = "lidar_rear";
   std::vector<float> front_ranges_, rear_ranges_;
   std::vector<amr::msg::PoseStamped> poses_;
-  std::map<std::int64_t, Clock::time_point> pending_;  // last ray's stamp -> sent
+  std::map<std::int64_t, Clock::time_point> pending_;         // last ray's stamp -> sent
+  std::map<std::int64_t, Clock::time_point> pending_points_;  // ... until /scan_points came
   Clock::time_point last_cmd_{};
   std::uint64_t sent_ = 0;
   std::unique_ptr<amr::tf_ros::TransformBroadcaster> tf_;
@@ -239,6 +258,7 @@ class Bench {
   std::shared_ptr<amr::dds::Publisher<amr::msg::LaserScan>> rear_pub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::Twist>> cmd_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerStatus>> status_sub_;
+  std::shared_ptr<amr::dds::Subscription<amr::msg::PointCloud2>> points_sub_;
 };
 
 }  // namespace
@@ -294,6 +314,7 @@ int main(int argc, char** argv) {
   }
   const Figures st = figures(bench.status_ms);
   const Figures cmd = figures(bench.cmd_ms);
+  const Figures pts = figures(bench.points_ms);
   std::printf("amr_bench_control_latency: scan published -> controller cycle that used it\n");
   std::printf("controller: %s; odometry: %s\n",
               timer_only ? "20 Hz timer only (cycle_on_points false)"
@@ -306,6 +327,8 @@ int main(int argc, char** argv) {
               st.max_ms, bench.status_ms.size());
   std::printf("%-22s %10.2f %10.2f %10.2f %8zu\n", "/cmd_vel", cmd.median_ms, cmd.p99_ms,
               cmd.max_ms, bench.cmd_ms.size());
+  std::printf("%-22s %10.2f %10.2f %10.2f %8zu\n", "/scan_points (fusion)", pts.median_ms,
+              pts.p99_ms, pts.max_ms, bench.points_ms.size());
   std::printf("load average before %s, after %s\n", load_before.c_str(), load_after.c_str());
   return 0;
 }
