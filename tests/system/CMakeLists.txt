@@ -19,3 +19,17 @@ amr_add_test(test_clean_exit
   TIMEOUT 60)
 target_include_directories(test_clean_exit PRIVATE ${AMR_SOURCE_DIR}/tests/common)
 add_dependencies(test_clean_exit amr_scan_monitor)
+
+# Issue 16's system tests: the same graph with amr_navigator, goals through the real `amr goal`
+# (rejection, preemption, Ctrl-C, the far end on corridor_static; moving_headon; a blocked
+# corridor ending FAILED after the recoveries), each graph's clean exit. About 3 min of wall
+# time for the three at x2.
+amr_add_test(test_system_goals
+  SOURCES test_system_goals.cpp
+  DEPS amr::amr_runtime amr::amr_report
+  TIMEOUT 240
+  LABELS system)
+target_include_directories(test_system_goals PRIVATE ${AMR_SOURCE_DIR}/tests/common)
+add_dependencies(test_system_goals amr amr_simulator amr_robot_state_publisher amr_odom_fusion
+  amr_scan_fusion amr_mapping amr_costmap_node amr_obstacle_tracker amr_planner amr_controller
+  amr_navigator)
