@@ -288,6 +288,9 @@ std::vector<RunResult> runAll(const std::filesystem::path& scenario, NavigationS
   if (const char* t = std::getenv("AMR_NAV_TRACE"); t != nullptr && std::string(t) == "1")
     config.trace = [](const std::string& line) { std::printf("  %s\n", line.c_str()); };
   const auto s = seeds();
+  // Debugging: AMR_NAV_TRUE_MAP_ODOM=1 takes map -> odom from the truth (the localizer left out).
+  if (const char* t = std::getenv("AMR_NAV_TRUE_MAP_ODOM"); t != nullptr && std::string(t) == "1")
+    config.map_to_odom_from_truth = true;
   std::vector<RunResult> runs;
   runs.reserve(s.size());
   for (const std::uint64_t seed : s)

@@ -196,9 +196,9 @@ NavigationStackConfig shippedNavigationConfig() {
   c.controller.common.yaw_goal_tolerance_rad = 0.15;
   c.controller.dapf.eta_v = 5.0;
   c.controller.dapf.dynamic_form = control::DynamicForm::kDerived;
-  c.monitor.horizon_s = 1.0;
+  c.monitor.horizon_s = 0.5;
   c.monitor.stop_margin_m = 0.05;
-  c.monitor.slow_margin_m = 0.25;
+  c.monitor.slow_margin_m = 0.15;
   c.monitor.max_age_s = 0.5;
   return c;
 }
@@ -477,6 +477,11 @@ void NavigationStack::Impl::onMerged(Harness& h) {
           std::max(result_.max_localization_error_m,
                    std::hypot(est.pose.x - it->second.x, est.pose.y - it->second.y));
     }
+  }
+  if (config_.map_to_odom_from_truth) {
+    auto it = std::lower_bound(truth_.begin(), truth_.end(), stamp,
+                               [](const auto& e, std::int64_t t) { return e.first < t; });
+    if (it != truth_.end()) map_to_odom_ = it->second * odom_pose.inverse();
   }
   if (map_to_odom_) {
     (void)h.tf().setTransform(

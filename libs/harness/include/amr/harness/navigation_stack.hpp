@@ -47,6 +47,9 @@ struct NavigationStackConfig {
   double transform_tolerance_s = 0.5;  // map -> odom post-dated by this
   double initial_std_xy_m = 0.25;
   double initial_std_yaw_rad = 0.26;
+  // Debugging only (separates localization from the rest): map -> odom from the World's truth at
+  // each scan's stamp instead of the localizer's estimate (the localizer still runs).
+  bool map_to_odom_from_truth = false;
   // global_costmap.yaml (the inflation's footprint is the URDF's).
   costmap::LayeredCostmapParams global_costmap;
   costmap::StaticLayerParams static_layer;
