@@ -304,6 +304,9 @@ ControllerNode::ControllerNode(Node& node, const Params& p)
   odom_sub_ = node.createSubscription(
       topics::kOdometryFiltered,
       [this](const msg::Odometry& m, const dds::SampleInfo&) { onOdom(m); });
+  enable_sub_ = node.createSubscription(
+      topics::kControllerEnable,
+      [this](const msg::ControllerEnable& m, const dds::SampleInfo&) { onEnable(m); });
   if (p.obstacle_source == ObstacleSource::kPoints) {
     clouds_ = std::make_unique<tf_ros::CloudIntake>(
         node, listener_,
@@ -342,6 +345,13 @@ ControllerNode::ControllerNode(Node& node, const Params& p)
                    [this](DiagnosticStatusBuilder& s) { reportInput(s, tracks_in_, "tracks"); });
   diagnostics_.add("input " + node.resolveTopic(topics::kOdometryFiltered.name),
                    [this](DiagnosticStatusBuilder& s) { reportInput(s, odom_, "odometry"); });
+  diagnostics_.add("input " + node.resolveTopic(topics::kControllerEnable.name),
+                   [this](DiagnosticStatusBuilder& s) {
+                     reportInput(s, enable_in_, "enable");
+                     s.add("enabled", !have_enable_ || enable_.enabled);
+                     s.add("goal_id", enable_.goal_id);
+                     s.add("restarts", restarts_);
+                   });
   diagnostics_.add("control", [this](DiagnosticStatusBuilder& s) { reportLoop(s); });
   node.log().info(
       "{} at {} Hz{} in {}, obstacles from {}: /cmd_vel after the collision monitor",
@@ -368,7 +378,6 @@ void ControllerNode::onPlan(const msg::Path& m) {
       return;
     }
   }
-  path_.assign(path_in_.poses.begin(), path_in_.poses.end());
   if (path_in_.frame_id != p_.odom_frame) {
     // Once, at the latest transform: odom drifts slowly, and a new plan comes often enough.
     const auto t = buffer_.lookup(p_.odom_frame, path_in_.frame_id, tf::kLatestTime);
@@ -378,9 +387,11 @@ void ControllerNode::onPlan(const msg::Path& m) {
       return;
     }
     const geometry::Pose2 T = geometry::toPose2(t.value().transform);
-    for (auto& q : path_)
+    for (auto& q : path_in_.poses)
       q = T * q;
   }
+  // Only now: a refused plan leaves the previous one as it was.
+  path_.assign(path_in_.poses.begin(), path_in_.poses.end());
   have_path_ = true;
   controller_->setPath(path_);
 }
@@ -463,7 +474,52 @@ void ControllerNode::onOdom(const msg::Odometry& m) {
   odom_ns_ = odom_.last_ns;
   have_odom_ = true;
   pose_ = o.pose;
+  body_twist_ = o.body_twist;
   controller_->setState(o.pose, o.body_twist);
+}
+
+void ControllerNode::onEnable(const msg::ControllerEnable& m) {
+  ++enable_in_.received;
+  ++enable_in_.period;
+  enable_in_.last_ns = node_.nowNs();
+  const EnableInput e = fromMsg(m);
+  if (have_enable_ && e == enable_) return;  // a repeat of the latched sample
+  have_enable_ = true;
+  enable_ = e;
+  if (!e.enabled) {
+    // One zero, then /cmd_vel is the navigator's (its recovery twist): no zeros to fight it.
+    if (!disabled_zero_sent_) cmd_pub_->publish(toMsg(geometry::Twist2{}));
+    disabled_zero_sent_ = true;
+    node_.log().info("disabled by the navigator: /cmd_vel left alone");
+    return;
+  }
+  disabled_zero_sent_ = false;
+  // A new goal (or attempt): nothing of the earlier path (its goal latch, traps, progress
+  // window) carries over, so its goal_reached cannot end this one.
+  restartController(withGoalTolerances(p_.controller.common, e));
+  node_.log().info("enabled for '{}': xy tolerance {} m, yaw tolerance {} rad", e.goal_id,
+                   controller_->params().xy_goal_tolerance_m,
+                   controller_->params().yaw_goal_tolerance_rad);
+}
+
+void ControllerNode::restartController(const control::ControllerParams& k) {
+  ++restarts_;
+  const auto& now = controller_->params();
+  if (k.xy_goal_tolerance_m != now.xy_goal_tolerance_m ||
+      k.yaw_goal_tolerance_rad != now.yaw_goal_tolerance_rad) {
+    // The tolerances are construction parameters: a controller of its own for them (rare, at
+    // an enable; the parameters were validated at start-up).
+    control::ControllerConfig c = p_.controller;
+    c.common = k;
+    controller_ = makeConfigured(c);
+  } else {
+    controller_->reset();
+  }
+  if (have_odom_) controller_->setState(pose_, body_twist_);
+  if (have_points_) controller_->setObstacles(points_odom_);
+  controller_->setTracks(tracks_);
+  if (have_path_) controller_->setPath(path_);
+  halted_ = true;
 }
 
 void ControllerNode::onTimeJump() {
@@ -498,13 +554,21 @@ void ControllerNode::cycle() {
   ++cycles_;
 
   const bool odom_fresh = have_odom_ && seconds(now_ns - odom_ns_) <= p_.odom_timeout_s;
-  if (!have_path_) ++zero_no_path_;
-  if (have_path_ && !odom_fresh) ++zero_stale_odom_;
-  if (have_path_ && odom_fresh) {
+  // Switched off by the navigator: no update, no /cmd_vel (the zero went out at the switch).
+  const bool disabled = have_enable_ && !enable_.enabled;
+  const bool drive = have_path_ && odom_fresh && !disabled;
+  if (disabled) {
+    ++cycles_disabled_;
+  } else {
+    if (!have_path_) ++zero_no_path_;
+    if (have_path_ && !odom_fresh) ++zero_stale_odom_;
+  }
+  if (drive) {
     if (!same_time) last_ = controller_->update(dt_s);
   } else {
     last_ = control::ControlOutput{};
-    last_.status = have_path_ ? control::ControlStatus::kNoState : control::ControlStatus::kNoPath;
+    last_.status = have_path_ && !disabled ? control::ControlStatus::kNoState
+                                           : control::ControlStatus::kNoPath;
     last_.min_clearance_m = kInf;
     if (have_path_ && !halted_) {
       // The limiter must start from rest when odometry comes back: reset, keep the path.
@@ -512,7 +576,7 @@ void ControllerNode::cycle() {
       controller_->setPath(path_);
     }
   }
-  halted_ = !(have_path_ && odom_fresh);
+  halted_ = !drive;
 
   // The monitor sees the points where the robot is now.
   const geometry::Pose2 inv = pose_.inverse();
@@ -523,16 +587,15 @@ void ControllerNode::cycle() {
     points_body_.emplace_back(R * q + t);
   const double age_s = have_points_ ? seconds(now_ns - points_stamp_ns_) : kInf;
   last_monitor_ = monitor_.check(last_.twist, points_body_, age_s);
-  if (last_monitor_.state == control::MonitorState::kStop && have_path_ && odom_fresh)
-    ++stopped_by_monitor_;
+  if (last_monitor_.state == control::MonitorState::kStop && drive) ++stopped_by_monitor_;
   if (last_monitor_.state == control::MonitorState::kSlow) ++slowed_by_monitor_;
   geometry::Twist2 cmd = last_monitor_.twist;
-  if (!have_path_ || !odom_fresh) cmd = {};
-  cmd_pub_->publish(toMsg(cmd));
+  if (!drive) cmd = {};
+  if (!disabled) cmd_pub_->publish(toMsg(cmd));
   last_monitor_.twist = cmd;
 
-  toMsg(last_, last_monitor_, have_path_, age_s, have_points_ ? points_stamp_ns_ : 0, now_ns,
-        strings_, status_msg_);
+  toMsg(last_, last_monitor_, have_path_ && !disabled, age_s, have_points_ ? points_stamp_ns_ : 0,
+        now_ns, disabled, strings_, status_msg_);
   status_pub_->publish(status_msg_);
   last_cycle_ms_ =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
@@ -565,9 +628,13 @@ void ControllerNode::reportLoop(DiagnosticStatusBuilder& s) {
   s.add("slowed_by_monitor", slowed_by_monitor_);
   s.add("zero_no_path", zero_no_path_);
   s.add("zero_stale_odometry", zero_stale_odom_);
+  s.add("cycles_disabled", cycles_disabled_);
   s.add("last_cycle_ms", last_cycle_ms_);
   s.add("max_cycle_ms", max_cycle_ms_);
-  if (last_monitor_.state == control::MonitorState::kStop && have_path_)
+  const bool disabled = have_enable_ && !enable_.enabled;
+  if (disabled)
+    s.summary(DiagnosticLevel::Ok, "disabled by the navigator");
+  else if (last_monitor_.state == control::MonitorState::kStop && have_path_)
     s.summary(DiagnosticLevel::Warn,
               "stopped by the monitor: " + std::string(control::toString(last_monitor_.reason)));
   else

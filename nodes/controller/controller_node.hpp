@@ -12,6 +12,10 @@
 //    without a plan, with stale odometry or stale points) and controller/status. Cycles run on
 //    a timer at rate_hz and, for latency, as soon as fresh points arrive (cycle_on_points); the
 //    timer skips a tick that comes less than half a period after such a cycle;
+//  - controller/enable (latched, from amr_navigator): once a sample came, enabled=false sends
+//    one zero and then leaves /cmd_vel alone (status "disabled"), enabled=true or a new goal_id
+//    restarts the controller on the path with the goal's tolerances; never a sample: /plan alone
+//    decides;
 //  - /diagnostics: per input its rate and what was refused, and the control loop.
 #pragma once
 
@@ -77,6 +81,10 @@ class ControllerNode {
   void onPoints();  // after points_odom_ changed
   void onTracks(const msg::TrackedObstacleArray& m);
   void onOdom(const msg::Odometry& m);
+  void onEnable(const msg::ControllerEnable& m);
+  // A fresh controller state for a new goal: the goal latch, the traps, the progress window and
+  // the limiter forgotten, the path, state and obstacles given again.
+  void restartController(const control::ControllerParams& k);
   void onTimeJump();
   void tick();
   void cycle();
@@ -99,18 +107,23 @@ class ControllerNode {
   std::vector<Eigen::Vector2d> points_body_;  // reused each cycle
   std::vector<perception::Track> tracks_;
   geometry::Pose2 pose_;
+  geometry::Twist2 body_twist_;
   std::int64_t odom_ns_ = 0;  // node clock when the last odometry came
   bool have_odom_ = false;
   std::int64_t last_tick_ns_ = 0;          // node clock of the last cycle, either trigger
   std::int64_t last_points_cycle_ns_ = 0;  // ... of the last one the points triggered
   CostmapInput costmap_msg_;               // reused
-  bool halted_ = true;  // the last cycle sent zero for lack of a plan or odometry
+  bool halted_ = true;        // the last cycle sent zero for lack of a plan or odometry
+  bool have_enable_ = false;  // a controller/enable came: it decides, not /plan alone
+  EnableInput enable_;
+  bool disabled_zero_sent_ = false;  // the one zero of this disabled spell
 
   Input plan_;
   Input clouds_in_;
   Input costmap_in_;
   Input tracks_in_;
   Input odom_;
+  Input enable_in_;
 
   // Loop.
   std::uint64_t cycles_ = 0;
@@ -120,6 +133,8 @@ class ControllerNode {
   std::uint64_t slowed_by_monitor_ = 0;
   std::uint64_t zero_no_path_ = 0;
   std::uint64_t zero_stale_odom_ = 0;
+  std::uint64_t cycles_disabled_ = 0;  // no /cmd_vel: the navigator has it
+  std::uint64_t restarts_ = 0;         // by controller/enable
   control::ControlOutput last_;
   control::MonitorResult last_monitor_;
   double last_cycle_ms_ = 0.0;
@@ -133,6 +148,7 @@ class ControllerNode {
   std::shared_ptr<dds::Subscription<msg::Path>> plan_sub_;
   std::shared_ptr<dds::Subscription<msg::TrackedObstacleArray>> tracks_sub_;
   std::shared_ptr<dds::Subscription<msg::Odometry>> odom_sub_;
+  std::shared_ptr<dds::Subscription<msg::ControllerEnable>> enable_sub_;
   std::shared_ptr<dds::Publisher<msg::Twist>> cmd_pub_;
   std::shared_ptr<dds::Publisher<msg::ControllerStatus>> status_pub_;
   DiagnosticsUpdater diagnostics_;

@@ -109,6 +109,32 @@ inline std::string fromMsg(const msg::TrackedObstacleArray& m,
   return std::string(dds::view(m.header.frame_id));
 }
 
+/// amr_msgs/ControllerEnable, the navigator's switch. A tolerance that is not finite reads as 0
+/// (the node's parameter), so two samples compare equal when they mean the same.
+struct EnableInput {
+  bool enabled = false;
+  std::string goal_id;                  // the plan request followed; empty when off
+  double xy_goal_tolerance_m = 0.0;     // <= 0: the node's parameter
+  double yaw_goal_tolerance_rad = 0.0;  // 0: the node's parameter; < 0: any heading
+  bool operator==(const EnableInput&) const = default;
+};
+
+inline EnableInput fromMsg(const msg::ControllerEnable& m) {
+  const auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
+  return {m.enabled, std::string(dds::view(m.goal_id)), finite(m.xy_goal_tolerance_m),
+          finite(m.yaw_goal_tolerance_rad)};
+}
+
+/// The controller's parameters for an enabled goal: its tolerances where given (> 0), else the
+/// node's; any heading (yaw < 0) as pi, the largest yaw error there is.
+inline control::ControllerParams withGoalTolerances(control::ControllerParams k,
+                                                    const EnableInput& e) {
+  if (e.xy_goal_tolerance_m > 0.0) k.xy_goal_tolerance_m = e.xy_goal_tolerance_m;
+  if (e.yaw_goal_tolerance_rad > 0.0) k.yaw_goal_tolerance_rad = e.yaw_goal_tolerance_rad;
+  if (e.yaw_goal_tolerance_rad < 0.0) k.yaw_goal_tolerance_rad = geometry::kPi;
+  return k;
+}
+
 inline msg::Twist toMsg(const geometry::Twist2& t) {
   msg::Twist out{};
   out.linear.x = t.vx;
@@ -168,16 +194,17 @@ struct StatusStrings {
 };
 
 /// amr_msgs/ControllerStatus of one cycle. `have_path`: distances are -1 without one;
-/// `points_stamp_ns`: the stamp of the points the cycle used (0: none yet).
+/// `points_stamp_ns`: the stamp of the points the cycle used (0: none yet); `disabled`: the
+/// navigator switched the controller off (status NO_PATH, named "disabled").
 inline void toMsg(const control::ControlOutput& c, const control::MonitorResult& m, bool have_path,
                   double points_age_s, std::int64_t points_stamp_ns, std::int64_t stamp_ns,
-                  StatusStrings& strings, msg::ControllerStatus& out) {
+                  bool disabled, StatusStrings& strings, msg::ControllerStatus& out) {
   out = msg::ControllerStatus{};
   out.header.stamp = toTimeMsg(stamp_ns);
   dds::borrow(out.header.frame_id, strings.frame_id);
   dds::borrow(out.algorithm, strings.algorithm);
-  out.status = statusCode(c.status);
-  strings.status_name = control::toString(c.status);
+  out.status = disabled ? msg::ControllerStatusConstants::NO_PATH : statusCode(c.status);
+  strings.status_name = disabled ? "disabled" : control::toString(c.status);
   strings.trap = control::toString(c.trap);
   strings.monitor_reason = control::toString(m.reason);
   dds::borrow(out.status_name, strings.status_name);

@@ -14,7 +14,12 @@
 //  - obstacle_source:=costmap: the lethal cells of /local_costmap/costmap (in odom, or in map
 //    through tf) stop the robot, inscribed cells (99) do not;
 //  - cycle_on_points: at rate_hz 1 every cloud still makes a cycle (its stamp in the status);
-//  - bad parameters (unknown key, algorithm:=foo): exit code 2.
+//  - bad parameters (unknown key, algorithm:=foo): exit code 2;
+//  - controller/enable (the navigator's switch; the tests above never send one: /plan alone
+//    decides): enabled=false sends one zero and then nothing on /cmd_vel while controller/status
+//    goes on ("disabled"), whatever /plan brings; enabled=true drives again; a new goal_id
+//    restarts the controller (a goal_reached of the earlier goal does not leak) and the goal's
+//    tolerances replace the node's.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -88,6 +93,7 @@ class Rig {
     plan_pub_ = node->createPublisher(amr::topics::kPlan);
     cloud_pub_ = node->createPublisher(amr::topics::kScanPoints);
     costmap_pub_ = node->createPublisher(amr::topics::kLocalCostmap);
+    enable_pub_ = node->createPublisher(amr::topics::kControllerEnable);
     cmd_sub_ = node->createSubscription(
         amr::topics::kCmdVel, [this](const amr::msg::Twist& m, const amr::dds::SampleInfo&) {
           cmd = m;
@@ -154,13 +160,28 @@ class Rig {
     tf_static_pub_->publish(m);
   }
 
-  // A straight path in `frame` (map) from the robot's start (odom origin) along +x, 10 m;
-  // empty: none.
-  void sendPlan(bool empty, const std::string& frame = "map") {
+  // controller/enable as amr_navigator sends it (latched).
+  void sendEnable(bool enabled, const std::string& goal_id, double xy_tolerance_m = 0.0,
+                  double yaw_tolerance_rad = 0.0) {
+    goal_id_ = goal_id;
+    amr::msg::ControllerEnable m{};
+    m.header.stamp = node->now();
+    m.enabled = enabled;
+    amr::dds::borrow(m.goal_id, goal_id_);
+    m.xy_goal_tolerance_m = xy_tolerance_m;
+    m.yaw_goal_tolerance_rad = yaw_tolerance_rad;
+    enable_pub_->publish(m);
+  }
+  bool enableMatched() const { return enable_pub_->matchedCount() > 0; }
+
+  // A straight path in `frame` (map) from the robot's start (odom origin) along +x, `length_m`
+  // long (a multiple of 0.1 m); empty: none.
+  void sendPlan(bool empty, const std::string& frame = "map", double length_m = 10.0) {
     plan_frame_ = frame;
     poses_.clear();
     if (!empty) {
-      for (int i = 0; i <= 100; ++i) {
+      const int n = static_cast<int>(std::lround(length_m / 0.1));
+      for (int i = 0; i <= n; ++i) {
         amr::msg::PoseStamped p{};
         amr::dds::borrow(p.header.frame_id, plan_frame_);
         p.pose.position.x = kMapToOdomX + 0.1 * i;
@@ -289,6 +310,7 @@ class Rig {
 
  private:
   std::string map_ = "map", odom_ = "odom", base_ = "base_footprint", plan_frame_ = "map";
+  std::string goal_id_;
   std::string names_[3] = {"x", "y", "z"};
   std::vector<amr::msg::PoseStamped> poses_;
   std::vector<amr::msg::PointField> fields_;
@@ -300,6 +322,7 @@ class Rig {
   std::shared_ptr<amr::dds::Publisher<amr::msg::Path>> plan_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::PointCloud2>> cloud_pub_;
   std::shared_ptr<amr::dds::Publisher<amr::msg::OccupancyGrid>> costmap_pub_;
+  std::shared_ptr<amr::dds::Publisher<amr::msg::ControllerEnable>> enable_pub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::Twist>> cmd_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::ControllerStatus>> status_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::DiagnosticArray>> diag_sub_;
@@ -559,6 +582,89 @@ TEST(ControllerNode, FreshPointsRunACycleBetweenTicks) {
   const auto [used_off, sent_off] = distinctStamps(false);
   EXPECT_GE(sent_off, 15U);
   EXPECT_LE(used_off, 4U) << "timer only: about one cycle a second";
+}
+
+// The navigator's recovery needs /cmd_vel to itself: disabled, the controller sends one zero and
+// then nothing, whatever /plan brings, while controller/status goes on.
+TEST(ControllerNode, DisabledSendsOneZeroThenLeavesCmdVelWhileTheStatusGoesOn) {
+  Rig rig;
+  ChildProcess node(bin("amr_controller"), {"--name", "controller", "--params-file",
+                                            source("config/params/controller.yaml")});
+  // No controller/enable yet: /plan alone decides (the robot follows it).
+  startFollowing(rig, node);
+  if (HasFatalFailure()) return;
+  ASSERT_TRUE(amr::test::spinUntil(
+      *rig.node, [&] { return rig.enableMatched(); }, 5s));
+
+  rig.sendEnable(false, "");
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.status_name == "disabled"; }, 2s))
+      << rig.status.status_name << "\n"
+      << node.output();
+  rig.runFor(300ms);  // what was on its way before the switch has arrived
+  EXPECT_TRUE(isZero(rig.cmd)) << "the last command is the zero, vx " << rig.cmd.linear.x;
+  const std::uint64_t cmds = rig.cmds, statuses = rig.statuses;
+  // A plan while disabled is kept, not driven on.
+  rig.sendPlan(false);
+  rig.runFor(1500ms);
+  EXPECT_EQ(rig.cmds, cmds) << "nothing on /cmd_vel while disabled";
+  // 20 Hz timer and 10 Hz clouds for 1.5 s: about 45 cycles; at least the timer's half.
+  EXPECT_GE(rig.statuses, statuses + 15) << "controller/status goes on";
+  EXPECT_EQ(rig.status.status, C::NO_PATH);
+  EXPECT_EQ(rig.status.status_name, "disabled");
+  EXPECT_EQ(rig.status.distance_remaining_m, -1.0);
+  EXPECT_EQ(rig.status.cmd_vx, 0.0);
+  EXPECT_TRUE(isZero(rig.cmd));
+
+  // Enabled for a goal: it drives on the kept plan again.
+  rig.sendEnable(true, "g#1");
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.3; }, 5s))
+      << "vx " << rig.cmd.linear.x << " status " << rig.status.status_name << "\n"
+      << node.output();
+  EXPECT_GT(rig.cmds, cmds);
+  EXPECT_EQ(rig.status.status, C::FOLLOWING) << rig.status.status_name;
+  ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
+}
+
+// A 1 m path. Goal "a#1" with its own xy tolerance 0.6 m (the node's is 0.1 m) and any heading:
+// reached about 0.4 m along. Goal "a#2" on the same path with the node's tolerances: the
+// controller restarts (the latched goal_reached of a#1 does not leak), drives on and stops
+// within 0.1 m of the end.
+TEST(ControllerNode, ANewGoalIdRestartsTheControllerWithTheGoalsTolerances) {
+  Rig rig;
+  ChildProcess node(
+      bin("amr_controller"),
+      {"--name", "controller", "--params-file", source("config/params/controller.yaml"), "--param",
+       "xy_goal_tolerance_m:=0.1", "--param", "yaw_goal_tolerance_rad:=0.15"});
+  ASSERT_TRUE(amr::test::spinUntil(
+      *rig.node, [&] { return rig.matched() && rig.enableMatched(); }, 20s))
+      << node.output();
+  rig.sendStaticTf();
+  rig.runFor(300ms);
+  rig.sendEnable(true, "a#1", 0.6, -1.0);
+  rig.sendPlan(false, "map", 1.0);
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.status == C::GOAL_REACHED; }, 8s))
+      << rig.status.status_name << " at x " << rig.x << "\n"
+      << node.output();
+  EXPECT_GT(rig.x, 0.3);
+  EXPECT_LT(rig.x, 0.55) << "the goal's 0.6 m, not the node's 0.1 m";
+  rig.runFor(500ms);
+  EXPECT_EQ(rig.status.status, C::GOAL_REACHED);
+  EXPECT_TRUE(isZero(rig.cmd));
+  const double first_x = rig.x;
+  EXPECT_LT(first_x, 0.6);
+
+  rig.sendEnable(true, "a#2");
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.status == C::FOLLOWING; }, 2s))
+      << rig.status.status_name << "\n"
+      << node.output();
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.status == C::GOAL_REACHED; }, 10s))
+      << rig.status.status_name << " at x " << rig.x << "\n"
+      << node.output();
+  EXPECT_GT(rig.x, 0.88) << "the node's 0.1 m (from " << first_x << ")";
+  EXPECT_LT(rig.x, 1.05);
+  rig.runFor(300ms);
+  EXPECT_TRUE(isZero(rig.cmd));
+  ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
 }
 
 TEST(ControllerNode, BadParametersExitTwo) {
