@@ -208,6 +208,49 @@ TEST(Controller, DetectsNoProgressEscapesAndReportsStuck) {
   EXPECT_TRUE(controller.traps().empty());
 }
 
+TEST(Controller, WaitingForAClosingTrackIsNoTrap) {
+  // The same standing robot, with a track 2 m ahead coming at it at 0.3 m/s (it stays 2 m
+  // away: the robot waits on purpose) and track_hold_distance_m = 3: no escape in 8 s. Once
+  // the track moves away, the 4 s window counts again.
+  ControllerParams hold;
+  hold.progress.track_hold_distance_m = 3.0;
+  DapfController controller(hold, {});
+  const auto path = line({0, 0}, {5, 0}, 0.0);
+  controller.setPath(path);
+  controller.setState({0, 0, 0}, {});
+  const std::vector<Obstacle> closing{{{2.0, 0.0}, {-0.3, 0.0}, 0.3}};
+  const std::vector<Obstacle> leaving{{{2.0, 0.0}, {0.3, 0.0}, 0.3}};
+  controller.setTracks(closing);
+  for (int i = 0; i < 160; ++i)
+    EXPECT_NE(controller.update(0.05).status, ControlStatus::kEscaping) << i;
+  controller.setTracks(leaving);
+  int first_escape = -1;
+  for (int i = 0; i < 120 && first_escape < 0; ++i) {
+    if (controller.update(0.05).status == ControlStatus::kEscaping) first_escape = i;
+  }
+  EXPECT_NEAR(first_escape * 0.05, 4.0, 0.1);
+}
+
+TEST(Controller, SlowTracksAreDroppedEvenWhenFlaggedMoving) {
+  // A static object the tracker flags moving with a noisy 0.1 m/s is no moving obstacle
+  // (min_track_speed_mps 0.15); at 0.2 m/s it is.
+  DapfController controller({}, {});
+  const auto path = line({0, 0}, {5, 0}, 0.0);
+  controller.setPath(path);
+  controller.setState({0, 0, 0}, {0.5, 0.0, 0.0});
+  perception::Track track;
+  track.position_m = {1.671, 0.0};
+  track.radius_m = 0.3;
+  track.moving = true;
+  track.velocity_mps = {-0.1, 0.0};
+  std::vector<perception::Track> tracks{track};
+  controller.setTracks(std::span<const perception::Track>(tracks));
+  EXPECT_EQ(controller.update(0.05).forces.dynamic_along, Eigen::Vector2d::Zero());
+  tracks[0].velocity_mps = {-0.2, 0.0};
+  controller.setTracks(std::span<const perception::Track>(tracks));
+  EXPECT_LT(controller.update(0.05).forces.dynamic_along.x(), -1.0);
+}
+
 TEST(Controller, DetectsOscillation) {
   // Back and forth by 0.1 m every step: 2 m travelled per second, no net progress.
   DapfController controller({}, {});

@@ -150,6 +150,8 @@ class DapfForces : public ::testing::Test {
     d.rho0_m = 0.6;
     d.eta_v = 1.5;
     d.goal_factor_cap_m = 0.0;  // the goal factor as printed (4.14), not capped
+    d.dynamic_min_sin = 0.0;    // and V_perp of (4.17) alone
+    d.gate_on_obstacle_speed = false;
     return d;
   }
   static std::vector<Pose2> straightPath(double yaw) {
@@ -246,6 +248,35 @@ TEST_F(DapfForces, OnlyMovingTracksCountByDefault) {
   tracks[0].moving = true;
   controller.setTracks(std::span<const perception::Track>(tracks));
   expectVector(controller.update(0.05).forces.dynamic_along, -1.5, 0.0, 1e-9);
+}
+
+TEST(DapfSidestep, HeadOnTrackOnTheLineStepsRight) {
+  // Defaults: eta_V = 5, dynamic_min_sin = 2. The robot stands at the origin (yaw 0); a track of
+  // radius 0.3 at (1.671, 0) comes at -0.5 m/s along x: rho = 1.671 - 0.371 - 0.3 = 1.0.
+  // V_perp of (4.17) is zero on the line. The obstacle's line runs along (1, 0), its left is
+  // (0, 1); the robot is on the line and no point says which side is freer: the right, -1.
+  // Deficit 0.285 + 0.3 + 0.05 - 0 = 0.635 m (>= 0.1: full strength); v = max(0.5, 0.5):
+  //   sidestep = 5 * 0.5 * 2 / max(1.0, 0.1) * (-1) * (0, 1) = (0, -5);  along = 5 e_iR = (-5, 0).
+  DapfController controller({}, {});
+  std::vector<Pose2> path;
+  for (int i = 0; i <= 50; ++i)
+    path.push_back({0.1 * i, 0.0, 0.0});
+  controller.setPath(path);
+  controller.setState({0, 0, 0}, {});
+  const std::vector<Obstacle> tracks{{{1.671, 0.0}, {-0.5, 0.0}, 0.3}};
+  controller.setTracks(tracks);
+  ControlOutput out = controller.update(0.05);
+  expectVector(out.forces.dynamic_perpendicular, 0.0, -5.0, 1e-9);
+  expectVector(out.forces.dynamic_along, -5.0, 0.0, 1e-9);
+  // The side is kept for the encounter: the robot 0.2 m to the left of the line now (the
+  // noise of a track could put it there) is still pushed right, with the deficit 0.635 + 0.2.
+  controller.setState({0, 0.2, 0}, {});
+  out = controller.update(0.05);
+  EXPECT_LT(out.forces.dynamic_perpendicular.y(), -4.0);
+  // Clear of the line by the deficit (0.285 + 0.3 + 0.05 = 0.635 m to the right): no push.
+  controller.setState({0, -0.64, 0}, {});
+  out = controller.update(0.05);
+  EXPECT_NEAR(out.forces.dynamic_perpendicular.norm(), 0.0, 1e-12);
 }
 
 TEST(ApfForces, ClassicFieldWithTheFootprint) {

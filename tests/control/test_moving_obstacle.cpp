@@ -63,10 +63,10 @@ Encounter headOn(double eta_v, double obstacle_speed_mps, double offset_m) {
 }
 
 TEST(MovingObstacle, VelocityTermKeepsMoreClearanceHeadOn) {
-  // Default eta_V (5), the obstacle 0.1 and 0.3 m off the line, at 0.3 and 0.5 m/s: DAPF passes
-  // with more than 0.15 m and strictly more than the static DAPF. (Exactly on the line, 0 m,
-  // V_perp is zero by symmetry; measurement noise breaks that tie on a robot.)
-  for (const double offset : {0.1, 0.3}) {
+  // Default eta_V (5), the obstacle 0, 0.1 and 0.3 m off the line, at 0.3 and 0.5 m/s: DAPF
+  // passes with more than 0.15 m and strictly more than the static DAPF. Exactly on the line
+  // V_perp of (4.17) is zero by symmetry; the sidestep (dynamic_min_sin) picks the right.
+  for (const double offset : {0.0, 0.1, 0.3}) {
     for (const double speed : {0.3, 0.5}) {
       const Encounter dynamic = headOn(DapfParams{}.eta_v, speed, offset);
       const Encounter still = headOn(0.0, speed, offset);

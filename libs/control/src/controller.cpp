@@ -65,6 +65,7 @@ std::vector<std::string> ProgressParams::validate() const {
   nonNegative(errors, escape_duration_s, "progress.escape_duration_s");
   if (max_escapes < 0) errors.emplace_back("progress.max_escapes must be >= 0");
   nonNegative(errors, goal_exempt_distance_m, "progress.goal_exempt_distance_m");
+  nonNegative(errors, track_hold_distance_m, "progress.track_hold_distance_m");
   return errors;
 }
 
@@ -86,6 +87,7 @@ std::vector<std::string> ControllerParams::validate() const {
   positive(errors, goal_slow_distance_m, "goal_slow_distance_m");
   nonNegative(errors, min_goal_speed_mps, "min_goal_speed_mps");
   nonNegative(errors, approach_time_s, "approach_time_s");
+  nonNegative(errors, min_track_speed_mps, "min_track_speed_mps");
   nonNegative(errors, approach_margin_m, "approach_margin_m");
   append(errors, velocity_limits.validate(), "velocity_limits.");
   append(errors, jerk_limits.validate(), "jerk_limits.");
@@ -129,6 +131,7 @@ void Controller::setTracks(std::span<const perception::Track> tracks) {
   tracks_.clear();
   for (const perception::Track& track : tracks) {
     if (params_.moving_tracks_only && !track.moving) continue;
+    if (track.velocity_mps.norm() < params_.min_track_speed_mps) continue;
     tracks_.push_back({track.position_m, track.velocity_mps, track.radius_m});
   }
 }
@@ -291,7 +294,15 @@ void Controller::monitorProgress(const ControlContext& context, ControlOutput& o
   if (escapes_ > 0 && context.local_goal.arc_m > trap_arc_m_ + params_.local_goal_distance_m) {
     escapes_ = 0;
   }
-  if (out.goal_distance_m < p.goal_exempt_distance_m || xy_reached_) {
+  bool track_closing = false;
+  for (const Obstacle& track : tracks_) {
+    const Eigen::Vector2d to_robot = robot - track.position_m;
+    if (to_robot.norm() - track.radius_m < p.track_hold_distance_m &&
+        track.velocity_mps.dot(to_robot) > 0.0) {
+      track_closing = true;
+    }
+  }
+  if (out.goal_distance_m < p.goal_exempt_distance_m || xy_reached_ || track_closing) {
     sample_count_ = 0;
   } else {
     const double interval = p.window_s / 64.0;

@@ -220,6 +220,10 @@ std::vector<std::string> DapfParams::validate() const {
   if (min_distance_m >= rho0_m) errors.emplace_back("min_distance_m must be < rho0_m");
   nonNegative(errors, full_speed_force, "full_speed_force");
   nonNegative(errors, goal_factor_cap_m, "goal_factor_cap_m");
+  nonNegative(errors, dynamic_min_sin, "dynamic_min_sin");
+  if (!(sidestep_yield > 0.0 && sidestep_yield <= 1.0)) {
+    errors.emplace_back("sidestep_yield must be in (0, 1]");
+  }
   for (const auto& e : escape.validate())
     errors.push_back(e);
   return errors;
@@ -240,6 +244,44 @@ std::vector<std::string> ApfParams::validate() const {
 
 DapfController::DapfController(ControllerParams params, DapfParams dapf)
     : Controller(checked(std::move(params), dapf, "dapf parameters")), dapf_(dapf) {}
+
+Eigen::Vector2d DapfController::sidestep(const Obstacle& track, const Eigen::Vector2d& robot,
+                                         const Eigen::Matrix2d& rotation,
+                                         const Eigen::Vector2d& relative, double rho_m,
+                                         const Eigen::Vector2d& repulsion) {
+  // Head-on, V_perp of (4.17) vanishes and its sign follows the measurement noise, so the
+  // robot would stall on the obstacle's line or swap sides. Instead it steps aside, across the
+  // line the obstacle comes along (its velocity, or V_R - V_i when it barely moves), to one
+  // side chosen per encounter: the side the robot already is on when it is clearly off the
+  // line, else the side the static repulsion pushes to (the freer one), else the right. The
+  // push is eta_V v dynamic_min_sin / max(rho, 0.1 m), v the larger of |V_R - V_i| and |V_i|,
+  // and it fades out as the robot gets clear (docs/control.md).
+  const double obstacle_speed = track.velocity_mps.norm();
+  const Eigen::Vector2d along = obstacle_speed > 0.1
+                                    ? Eigen::Vector2d(-track.velocity_mps / obstacle_speed)
+                                    : Eigen::Vector2d(relative.normalized());
+  const Eigen::Vector2d left(-along.y(), along.x());
+  const double offset = (robot - track.position_m).dot(left);
+  if (dynamic_side_ == 0) {
+    const double free_side = repulsion.dot(left);
+    if (std::abs(offset) > 0.1) {
+      dynamic_side_ = offset > 0.0 ? 1 : -1;
+    } else if (std::abs(free_side) > 0.2 * repulsion.norm() && std::abs(free_side) > 1e-3) {
+      dynamic_side_ = free_side > 0.0 ? 1 : -1;
+    } else {
+      dynamic_side_ = -1;  // keep right
+    }
+  }
+  const double side = static_cast<double>(dynamic_side_);
+  double half_width = 0.0;
+  for (const Eigen::Vector2d& v : footprint().polygon())
+    half_width = std::max(half_width, std::abs((rotation * v).dot(left)));
+  const double deficit = half_width + track.radius_m + 0.05 - side * offset;
+  if (deficit <= 0.0) return Eigen::Vector2d::Zero();  // clear of its line
+  const double speed = std::max(relative.norm(), obstacle_speed);
+  return dapf_.eta_v * speed * dapf_.dynamic_min_sin / std::max(rho_m, 0.1) *
+         std::min(1.0, deficit / 0.1) * side * left;
+}
 
 Proposal DapfController::propose(const ControlContext& context) {
   Proposal proposal;
@@ -286,10 +328,16 @@ Proposal DapfController::propose(const ControlContext& context) {
       const double back = r.away.dot(u);
       if (back < 0.0) r.away -= back * u;  // passed beside: no push back along the way
     }
+    if ((p - robot).dot(sidestep_dir_) > 0.0) {
+      // On the side the robot steps to for a moving obstacle: it yields closer to it.
+      r.away *= dapf_.sidestep_yield;
+      r.toward_goals *= dapf_.sidestep_yield;
+    }
     f.repulsion += r.away;
     f.repulsion_goal += r.toward_goals;
   }
   // The velocity term (4.16-4.17) from the tracks, each as a disc of its radius.
+  bool any_approaching = false;
   if (dapf_.eta_v > 0.0) {
     Nearest unused;
     for (const Obstacle& track : tracks()) {
@@ -302,13 +350,30 @@ Proposal DapfController::propose(const ControlContext& context) {
       // perpendicular term that steers around.
       const Eigen::Vector2d centres = robot - track.position_m;
       if (centres.norm() > 1e-9) point.e_ir = centres.normalized();
-      const field::Dynamic d =
-          field::dynamic(point, context.velocity_mps, track.velocity_mps, dapf_.eta_v,
-                         dapf_.rho0_dynamic_m, dapf_.dynamic_form);
+      // The obstacle itself closing in keeps the term on while the robot backs off faster than
+      // it comes (V_Ri <= 0 by the robot's own retreat would switch it off and on each cycle).
+      const bool obstacle_closing =
+          dapf_.gate_on_obstacle_speed && track.velocity_mps.dot(point.e_ir) > 0.0;
+      const DynamicForm form = obstacle_closing ? DynamicForm::kPrinted : dapf_.dynamic_form;
+      field::Dynamic d = field::dynamic(point, context.velocity_mps, track.velocity_mps,
+                                        dapf_.eta_v, dapf_.rho0_dynamic_m, form);
+      const Eigen::Vector2d relative = context.velocity_mps - track.velocity_mps;
+      const double speed = relative.norm();
+      if (d.along.squaredNorm() > 0.0 && (d.v_ri_mps > 0.0 || obstacle_closing)) {
+        any_approaching = true;
+        if (dapf_.dynamic_min_sin > 0.0 && std::max(speed, track.velocity_mps.norm()) > 1e-6) {
+          d.perpendicular =
+              sidestep(track, robot, frame.rotation, relative, point.rho_m, f.repulsion);
+        }
+      }
       f.dynamic_perpendicular += d.perpendicular;
       f.dynamic_along += d.along;
     }
   }
+  if (!any_approaching) dynamic_side_ = 0;
+  sidestep_dir_ = f.dynamic_perpendicular.norm() > 1e-9 && dynamic_side_ != 0
+                      ? Eigen::Vector2d(f.dynamic_perpendicular.normalized())
+                      : Eigen::Vector2d::Zero();
   f.escape = escapeForce(dapf_.escape, context, traps(), f.repulsion,
                          f.attraction_local + f.attraction_goal);
   f.total = f.attraction_local + f.attraction_goal + f.repulsion + f.repulsion_goal +

@@ -87,6 +87,10 @@ struct ProgressParams {
   int max_escapes = 3;             // more in a row: kStuck
   // No trap is detected within this distance of the final goal (the final approach is slow).
   double goal_exempt_distance_m = 0.3;
+  // Nor while a track closes in within this distance of the robot (centre to its disc): the
+  // robot may wait on purpose. 0 (the default): off, since in the head-on runs of
+  // tests/control/test_moving_sim.cpp the escapes helped more often than they hurt.
+  double track_hold_distance_m = 0.0;
 
   std::vector<std::string> validate() const;
 };
@@ -122,6 +126,9 @@ struct ControllerParams {
   kinematics::MecanumGeometry geometry;
   std::vector<Eigen::Vector2d> footprint = defaultFootprint();  // base_footprint, m
   bool moving_tracks_only = true;  // setTracks keeps only tracks flagged moving
+  // setTracks(Track) also drops tracks slower than this: a static object the tracker flags
+  // moving with a noisy velocity (about 0.1 m/s) must not push the robot about; 0: keep all.
+  double min_track_speed_mps = 0.15;
   ProgressParams progress;
 
   std::vector<std::string> validate() const;

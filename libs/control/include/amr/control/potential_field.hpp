@@ -91,8 +91,9 @@ struct DapfParams {
   double eta_v = 5.0;    // relative-velocity gain (4.16-4.17); 0: the static DAPF
   // Influence distance of the velocity term (from the footprint to the track's disc). (4.16)
   // uses rho0 for it too (set them equal for the printed field); closing at 1 m/s, rho0 = 0.6 m
-  // leaves 0.6 s to react, so it reaches farther by default.
-  double rho0_dynamic_m = 1.5;
+  // leaves 0.6 s to react, and stepping 0.6 m aside in a corridor takes about 1.5 s, so it
+  // reaches 3 m by default.
+  double rho0_dynamic_m = 3.0;
   DynamicForm dynamic_form = DynamicForm::kDerived;
   double min_distance_m = 0.02;  // rho is clamped here (a point on or inside the footprint)
   // Speed = max speed * min(1, |F| / full_speed_force) (after the clearance and goal factors),
@@ -108,6 +109,18 @@ struct DapfParams {
   // repulsion keeps only the sideways part and the part that pushes forward, so the faces
   // beside a gap the robot fits through do not hold it back (docs/control.md). Negative: off.
   double beside_margin_m = 0.0;
+  // Head-on encounters (docs/control.md): while a track closes in, the perpendicular term is
+  // replaced by a sidestep across the obstacle's line, to one side chosen per encounter, of
+  // eta_V v dynamic_min_sin / max(rho, 0.1 m) until the robot is clear of that line; 0: (4.17)'s
+  // V_perp.
+  double dynamic_min_sin = 2.0;
+  // The velocity term also while the track itself closes in (V_i towards the robot), whatever
+  // V_Ri: the robot backing off faster than it comes would otherwise switch it on and off.
+  bool gate_on_obstacle_speed = true;
+  // While stepping aside, the repulsion of the points on that side is scaled by this, so the
+  // robot makes room next to a wall (they still repel; the approach limit and the monitor
+  // still apply). 1: off.
+  double sidestep_yield = 0.1;
   EscapeParams escape;
 
   std::vector<std::string> validate() const;
@@ -138,7 +151,13 @@ class DapfController final : public Controller {
   Proposal propose(const ControlContext& context) override;
 
  private:
+  Eigen::Vector2d sidestep(const Obstacle& track, const Eigen::Vector2d& robot,
+                           const Eigen::Matrix2d& rotation, const Eigen::Vector2d& relative,
+                           double rho_m, const Eigen::Vector2d& repulsion);
+
   DapfParams dapf_;
+  int dynamic_side_ = 0;  // +1: left of the obstacle's line, -1: right, 0: no encounter
+  Eigen::Vector2d sidestep_dir_ = Eigen::Vector2d::Zero();  // last cycle's, odom
 };
 
 class ApfController final : public Controller {
