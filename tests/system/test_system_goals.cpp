@@ -36,11 +36,20 @@ constexpr double kRate = 2.0;  // as test_system_navigation: the graph keeps x2 
 // Ground truth below these counts as stopped (the simulator's noise-free twist).
 constexpr double kStoppedMps = 0.02;
 constexpr double kStoppedRadps = 0.05;
+// The simulator's braking limit (amr::simulation body max_linear_accel_mps2, demo.yaml keeps the
+// default): from 0.5 m/s the base alone needs 0.5 s to stop, so "stops within 0.5 s" is bounded
+// on /cmd_vel (the stack's part) and the ground truth gets the braking time on top.
+constexpr double kBrakeMps2 = 1.0;
 
 struct NavSample {
   std::string goal_id;
   std::uint8_t state = 0;
   std::string reason;
+};
+
+struct CmdSample {
+  double t_s = 0.0;  // sim time (/clock) when it came
+  bool zero = true;
 };
 
 struct TruthSample {
@@ -71,6 +80,12 @@ class GoalRun {
           truth.push_back({static_cast<double>(amr::toNanoseconds(m.header.stamp)) * 1e-9,
                            Clock::now(), std::hypot(m.twist.twist.linear.x, m.twist.twist.linear.y),
                            m.twist.twist.angular.z});
+        });
+    cmd_sub_ = probe.node->createSubscription<amr::msg::Twist>(
+        amr::topics::kCmdVel.name, amr::dds::Qos(amr::topics::kCmdVel.qos.reader).withDepth(100),
+        [this](const amr::msg::Twist& m, const amr::dds::SampleInfo&) {
+          cmds.push_back({probe.simSeconds(), std::hypot(m.linear.x, m.linear.y) < 1e-6 &&
+                                                  std::abs(m.angular.z) < 1e-6});
         });
     wall_start_ = Clock::now();
   }
@@ -159,12 +174,14 @@ class GoalRun {
   Probe probe;  // first: it chooses the domain the children inherit
   std::vector<NavSample> nav;
   std::vector<TruthSample> truth;
+  std::vector<CmdSample> cmds;
 
  private:
   amr::test::ParticipantWatch participants_;
   amr::test::SimGraph graph_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::NavigationStatus>> nav_sub_;
   std::shared_ptr<amr::dds::Subscription<amr::msg::Odometry>> truth_sub_;
+  std::shared_ptr<amr::dds::Subscription<amr::msg::Twist>> cmd_sub_;
   std::size_t costmaps_ = 0;
   Clock::time_point wall_start_;
 };
@@ -224,13 +241,16 @@ TEST(SystemGoals, CorridorStaticRejectPreemptCtrlCThenFarEnd) {
                 b->output().substr(b->output().rfind("goal ")).c_str());
   }
 
-  // 3. Ctrl-C while the robot drives: exit 130, CANCELED, stopped within 0.5 s of sim time.
+  // 3. Ctrl-C while the robot drives at cruise speed (controller.yaml: 0.5 m/s): exit 130,
+  // CANCELED, /cmd_vel zero within 0.5 s of sim time (and nothing else after it), the ground
+  // truth stopped within 0.5 s plus the base's braking time from the speed it had.
   {
     auto c = run.goal({"27", "0", "3.14159", "--wait", "--timeout", "100"});
-    ASSERT_TRUE(run.probe.spinUntil([&] { return run.truthSpeed() > 0.25; }, 40s))
+    ASSERT_TRUE(run.probe.spinUntil([&] { return run.truthSpeed() > 0.4; }, 40s))
         << c->output() << run.output();
     const double speed_before_mps = run.truthSpeed();
-    const std::size_t from = run.truth.size();
+    const std::size_t truth_from = run.truth.size();
+    const std::size_t cmd_from = run.cmds.size();
     const double sigint_sim_s = run.probe.simSeconds();
     const auto sigint_wall = Clock::now();
     c->signal(SIGINT);
@@ -243,9 +263,9 @@ TEST(SystemGoals, CorridorStaticRejectPreemptCtrlCThenFarEnd) {
     const NavSample* s = run.lastStatus(GoalRun::goalId(*c));
     ASSERT_NE(s, nullptr);
     EXPECT_EQ(s->state, Nav::CANCELED) << s->reason;
-    // The first sample after the SIGINT from which the robot stays stopped.
+    // The first sample after the SIGINT from which the robot stays stopped (/cmd_vel: zero).
     std::optional<std::size_t> stopped_at;
-    for (std::size_t i = from; i < run.truth.size(); ++i) {
+    for (std::size_t i = truth_from; i < run.truth.size(); ++i) {
       const bool still = run.truth[i].speed_mps < kStoppedMps &&
                          std::abs(run.truth[i].yaw_rate_radps) < kStoppedRadps;
       if (!still)
@@ -253,15 +273,27 @@ TEST(SystemGoals, CorridorStaticRejectPreemptCtrlCThenFarEnd) {
       else if (!stopped_at)
         stopped_at = i;
     }
+    std::optional<std::size_t> zero_at;
+    for (std::size_t i = cmd_from; i < run.cmds.size(); ++i) {
+      if (!run.cmds[i].zero)
+        zero_at.reset();
+      else if (!zero_at)
+        zero_at = i;
+    }
+    ASSERT_TRUE(zero_at.has_value()) << "/cmd_vel is not zero after the SIGINT";
     ASSERT_TRUE(stopped_at.has_value()) << "still moving at " << run.truthSpeed() << " m/s";
+    const double zero_sim_s = run.cmds[*zero_at].t_s - sigint_sim_s;
     const TruthSample& t = run.truth[*stopped_at];
     const double stop_sim_s = t.t_s - sigint_sim_s;
     const double stop_wall_s = std::chrono::duration<double>(t.received - sigint_wall).count();
+    const double braking_s = speed_before_mps / kBrakeMps2;
     std::printf(
-        "Ctrl-C at %.2f m/s: stopped %.3f s of sim time after the SIGINT (%.3f s of wall time at "
-        "x%.0f)\n",
-        speed_before_mps, stop_sim_s, stop_wall_s, kRate);
-    EXPECT_LE(stop_sim_s, 0.5);
+        "Ctrl-C at %.2f m/s: /cmd_vel zero %.3f s of sim time after the SIGINT; the robot "
+        "stopped %.3f s of sim time after it (%.3f s of wall time at x%.0f; braking alone "
+        "takes %.2f s)\n",
+        speed_before_mps, zero_sim_s, stop_sim_s, stop_wall_s, kRate, braking_s);
+    EXPECT_LE(zero_sim_s, 0.5);
+    EXPECT_LE(stop_sim_s, 0.5 + braking_s);
   }
 
   // 4. The far end.
