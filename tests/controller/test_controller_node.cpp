@@ -11,8 +11,9 @@
 //  - an empty /plan: zero, NO_PATH;
 //  - the footprint: from the URDF by default; a longer polygon parameter makes the monitor stop
 //    for a point ahead that the URDF's footprint passes;
-//  - obstacle_source:=costmap: the lethal cells of /local_costmap/costmap (in odom, or in map
-//    through tf) stop the robot, inscribed cells (99) do not;
+//  - obstacle_source:=costmap: the lethal cells of /local_costmap/costmap (in odom, in map
+//    through tf, or of a grid whose origin is turned) stop the robot, inscribed cells (99) do
+//    not;
 //  - cycle_on_points: at rate_hz 1 every cloud still makes a cycle (its stamp in the status);
 //  - bad parameters (unknown key, algorithm:=foo): exit code 2;
 //  - controller/enable (the navigator's switch; the tests above never send one: /plan alone
@@ -224,13 +225,17 @@ class Rig {
 
   // A 2 m x 2 m local costmap at 0.05 m around the robot in `costmap_frame` (odom, or map: the
   // map -> odom offset added), free but for one cell of `costmap_value` whose centre is
-  // `ahead_m` in front of the robot's centre (none when ahead_m is 0).
+  // `ahead_m` in front of the robot's centre (none when ahead_m is 0). `costmap_turned`: the
+  // grid's origin is turned by 90 degrees (its x axis along the frame's y).
   void sendCostmap() {
     constexpr int kCells = 40;
     constexpr double kRes = 0.05;
     const bool in_map = costmap_frame == "map";
-    const double ox = (in_map ? kMapToOdomX : 0.0) + x + ahead_m - 0.5 * kRes - 20 * kRes;
-    const double oy = (in_map ? kMapToOdomY : 0.0) + y - 0.5 * kRes - 20 * kRes;
+    // Cell (20, 20)'s centre is 20.5 cells along the grid's x and y from the origin.
+    const double cx = (in_map ? kMapToOdomX : 0.0) + x + ahead_m;
+    const double cy = (in_map ? kMapToOdomY : 0.0) + y;
+    const double ox = costmap_turned ? cx + 20.5 * kRes : cx - 20.5 * kRes;
+    const double oy = cy - 20.5 * kRes;
     grid_.assign(kCells * kCells, 0);
     if (ahead_m > 0.0) grid_[20 * kCells + 20] = costmap_value;
     amr::msg::OccupancyGrid m{};
@@ -241,7 +246,8 @@ class Rig {
     m.info.height = kCells;
     m.info.origin.position.x = ox;
     m.info.origin.position.y = oy;
-    m.info.origin.orientation.w = 1.0;
+    m.info.origin.orientation.z = costmap_turned ? std::sqrt(0.5) : 0.0;
+    m.info.origin.orientation.w = costmap_turned ? std::sqrt(0.5) : 1.0;
     amr::dds::borrow(m.data, grid_);
     costmap_pub_->publish(m);
     cloud_stamps.insert(amr::toNanoseconds(m.header.stamp));
@@ -304,7 +310,8 @@ class Rig {
   double ahead_m = 0.0;  // the obstacle point in front of the centre; 0: none
   bool costmap_on = false;
   std::string costmap_frame = "odom";
-  std::int8_t costmap_value = 100;       // lethal
+  std::int8_t costmap_value = 100;  // lethal
+  bool costmap_turned = false;
   std::set<std::int64_t> cloud_stamps;   // of every cloud and costmap sent
   std::set<std::int64_t> points_stamps;  // in the statuses
 
@@ -542,6 +549,18 @@ TEST(ControllerNode, CostmapLethalCellsAreTheObstaclePoints) {
   // The same lethal cell in a costmap in map: through tf map -> odom, stopped again.
   rig.costmap_value = 100;
   rig.costmap_frame = "map";
+  ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_state == C::MONITOR_STOP; }, 2s))
+      << node.output();
+  rig.runFor(300ms);
+  EXPECT_TRUE(isZero(rig.cmd)) << rig.cmd.linear.x;
+  EXPECT_EQ(rig.status.monitor_reason, "collision_ahead");
+
+  // A grid turned by 90 degrees, the cell moved to stay in front: its centre through the origin's
+  // rotation. Free first (moving again), then the turned grid's lethal cell stops the robot.
+  rig.costmap_turned = true;
+  rig.costmap_value = 0;
+  ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.1; }, 3s)) << node.output();
+  rig.costmap_value = 100;
   ASSERT_TRUE(rig.runUntil([&] { return rig.status.monitor_state == C::MONITOR_STOP; }, 2s))
       << node.output();
   rig.runFor(300ms);
