@@ -343,7 +343,7 @@ double meanWobble(const std::string& scenario, const SimOptions& options) {
   return sum / seeds();
 }
 
-TEST(MovingSim, HeadOnBoxFewerCollisionsThanTheStaticDapf) {
+TEST(MovingSim, HeadOnBoxPassesMoreOftenThanTheStaticDapf) {
   // The 2 m corridor leaves 0.75 m beside the 0.5 m box for the 0.57 m wide robot: at best
   // 0.09 m on each side, so the clearance is reported, not asserted against 0.15 m.
   for (const double speed : {0.3, 0.5}) {
@@ -352,9 +352,9 @@ TEST(MovingSim, HeadOnBoxFewerCollisionsThanTheStaticDapf) {
     std::snprintf(label, sizeof label, "headon %.1f m/s", speed);
     const Tally dynamic = runSeeds(label, scenario, {}, 0.0);
     const Tally still = runSeeds(label, scenario, {.eta_v = 0.0}, 0.0);
-    EXPECT_LT(dynamic.collisions, still.collisions) << label;
-    EXPECT_GT(dynamic.collision_free, still.collision_free) << label;
-    EXPECT_GT(dynamic.clearance_sum_m, still.clearance_sum_m) << label;
+    // Reached without a collision: at 0.3 m/s the static DAPF backs off in front of the box
+    // for the whole 150 s (no collision, no goal), at 0.5 m/s it is run over.
+    EXPECT_GT(dynamic.passed, still.passed) << label;
     std::remove(scenario.c_str());
   }
 }
@@ -377,9 +377,9 @@ TEST(MovingSim, StaticScenariosPass) {
 TEST(MovingSim, StaticObstaclesMisflaggedMovingDoNotMakeItWobble) {
   // corridor_static with its four static obstacles given as tracks flagged moving, with the
   // tracker's velocity noise (RMS 0.085 m/s): min_track_speed_mps (0.15) drops nearly all, so
-  // the command's sideways changes stay near those of the run without tracks (5.8 against 8.5
-  // m/s summed over a run, 3 seeds); with no threshold the velocity term pushes the robot
-  // about (54).
+  // the command's sideways changes stay near those of the run without tracks (5.8 against 9.3
+  // m/s summed over a run, 10 seeds); with no threshold the velocity term pushes the robot
+  // about (45).
   const std::string scenario = source("config/scenarios/corridor_static.yaml");
   const double none = meanWobble(scenario, {});
   const double kept = meanWobble(scenario, {.static_tracks = true});

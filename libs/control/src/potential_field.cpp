@@ -105,7 +105,9 @@ Eigen::Vector2d escapeForce(const EscapeParams& params, const ControlContext& co
     } else {
       continue;
     }
-    force += field::classicRepulsion({e, std::max(n, 0.1)}, params.trap_gain, params.trap_radius_m);
+    // rho at least 0.3 m: the robot sits on its trap, whose direction is odometry noise, and
+    // 0.1 m gave ~440 per trap (H3: it pushed the robot into a box).
+    force += field::classicRepulsion({e, std::max(n, 0.3)}, params.trap_gain, params.trap_radius_m);
   }
   if (context.escaping) {
     const Eigen::Vector2d perpendicular(-repulsion.y(), repulsion.x());
