@@ -71,7 +71,7 @@ TEST_P(ShippedScenarioInWorld, RobotStandingAtTheStartIsNeverHit) {
 INSTANTIATE_TEST_SUITE_P(All, ShippedScenarioInWorld,
                          ::testing::Values("corridor_static", "narrow_passage", "moving_headon",
                                            "crossing", "low_obstacle", "office_tour",
-                                           "office_person"),
+                                           "office_person", "corridor_blocked"),
                          [](const auto& param_info) { return param_info.param; });
 
 TEST(ShippedScenarioSensors, CorridorBoxIsInTheLidarPlane) {
