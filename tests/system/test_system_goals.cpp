@@ -106,6 +106,10 @@ class GoalRun {
   }
 
   std::string output() const { return graph_.output(); }
+  std::string navigatorLog() {
+    const amr::test::ChildProcess* p = graph_.process("navigator");
+    return p != nullptr ? p->output() : std::string();
+  }
 
   // The simulator runs and the global costmap is there (else the planner rejects a goal for want
   // of one); `amr goal` itself waits for the navigator.
@@ -118,9 +122,10 @@ class GoalRun {
   }
 
   // `amr goal ARGS` as a child process.
-  std::unique_ptr<amr::test::ChildProcess> goal(std::vector<std::string> args) {
-    args.insert(args.begin(), "goal");
-    return std::make_unique<amr::test::ChildProcess>(amr::test::binDir() + "/amr", args);
+  static std::unique_ptr<amr::test::ChildProcess> goal(const std::vector<std::string>& args) {
+    std::vector<std::string> all = {"goal"};
+    all.insert(all.end(), args.begin(), args.end());
+    return std::make_unique<amr::test::ChildProcess>(amr::test::binDir() + "/amr", all);
   }
   // Spins the probe until `p` exits (or `timeout`): its exit code.
   std::optional<int> waitFor(amr::test::ChildProcess& p, std::chrono::milliseconds timeout) {
@@ -330,6 +335,20 @@ TEST(SystemGoals, CorridorBlockedFailsAfterTheRecoveries) {
         (i == 0 || run.nav[i - 1].state != Nav::RECOVERING))
       ++recovering;
   EXPECT_EQ(recovering, 4U) << "RECOVERING entered " << recovering << " times";
+  // The configured ones, in order, each run to its end (the navigator's log).
+  const std::string log = run.navigatorLog();
+  std::size_t at = 0;
+  const std::vector<std::string> kinds = {"clear_costmap", "rotate", "back_off", "wait"};
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    const std::string started = "recovery " + std::to_string(i + 1) + " of 4: " + kinds[i];
+    const std::string ended = "recovery " + kinds[i] + " ";
+    at = log.find(started, at);
+    ASSERT_NE(at, std::string::npos) << started << "\n" << log;
+    at = log.find(ended, at + started.size());
+    ASSERT_NE(at, std::string::npos) << ended << "...\n" << log;
+    const std::string line = log.substr(at, log.find('\n', at) - at);
+    std::printf("%s\n", line.c_str());
+  }
   EXPECT_LT(run.probe.truth_x, 2.5);  // never past the wall
   run.expectNoCollision();
   run.expectCleanExit();
