@@ -15,6 +15,7 @@ scan_fusion:
     range_max_m: 12.0
     max_age_s: 0.5
     deskew: true
+    max_extrapolation_s: 0.03  # a scan up to 30 ms past the newest odometry goes at once
     filter_timeout_s: 0.3
     merge_without_odometry: true
     depth_decimation: 2

@@ -70,9 +70,10 @@ fusion::ScanMergerParams mergerParams(const ScanFusion::Params& p) {
   m.max_age_s = p.max_age_s;
   m.deskew = p.deskew;
   m.deskew_step_s = p.deskew_step_s;
-  // The tf filters deliver a scan only once odom -> base reaches its last ray, so the output
-  // stamp (the newest last ray) is always covered: never wait (a clamp would be counted).
+  // The tf filters deliver a scan once odom -> base reaches max_extrapolation_s before its last
+  // ray, so the output stamp is covered or extrapolated: never wait (a clamp would be counted).
   m.transform_wait_s = 0.0;
+  m.max_extrapolation_s = p.max_extrapolation_s;
   m.depth_decimation = p.depth_decimation;
   m.depth_min_height_m = p.depth_min_height_m;
   m.depth_max_height_m = p.depth_max_height_m;
@@ -161,6 +162,14 @@ void ScanFusion::declareParams(params::Registry& r, Params& p) {
              .unit = "s",
              .min = 1e-3,
              .max = 0.5});
+  r.declare("max_extrapolation_s", p.max_extrapolation_s,
+            {.description = "a message whose last ray is at most this much newer than the newest "
+                            "odom_frame transform is merged at once, the motion past it "
+                            "extrapolated at the newest odometry velocity (motion_extrapolated); "
+                            "0: wait for odometry to cover the last ray",
+             .unit = "s",
+             .min = 0.0,
+             .max = 0.2});
   r.declare("filter_queue_size", p.filter_queue_size,
             {.description = "messages held per input topic until their transforms arrive; when "
                             "full the oldest is dropped (tf_dropped_queue_full)",
@@ -221,6 +230,7 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
     scan_filters_.push_back(std::make_unique<ScanFilter>(
         node, listener_, filterParams(),
         [this, i](geometry::LaserScanData& scan) { onScan(i, scan); }));
+    scan_filters_.back()->setMaxExtrapolation(p.max_extrapolation_s);
     scan_filters_.back()->setDropCallback(
         [this, i](const geometry::LaserScanData& scan, tf::DropReason reason, std::string_view) {
           if (mergeableWithoutOdometry(i, scan.frame_id, reason)) onScan(i, scan);
@@ -233,6 +243,7 @@ ScanFusion::ScanFusion(Node& node, const Params& p)
     stats_.push_back({node.resolveTopic(p.depth_topics[i])});
     depth_filters_.push_back(std::make_unique<DepthFilter>(
         node, listener_, filterParams(), [this, i](DepthFrame& frame) { onDepth(i, frame); }));
+    depth_filters_.back()->setMaxExtrapolation(p.max_extrapolation_s);
     const std::size_t input = p.scan_topics.size() + i;
     depth_filters_.back()->setDropCallback(
         [this, i, input](const DepthFrame& frame, tf::DropReason reason, std::string_view) {
@@ -431,6 +442,7 @@ void ScanFusion::reportOutput(DiagnosticStatusBuilder& s) {
   s.add("published", published_);
   s.add("deskewed", out_.deskewed);
   s.add("motion_clamped", c.motion_clamped);
+  s.add("motion_extrapolated", c.motion_extrapolated);
   s.add("no_motion", c.no_motion);
   std::uint64_t wrong_frame = c.wrong_frame;
   for (const auto& st : stats_)

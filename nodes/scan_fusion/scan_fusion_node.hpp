@@ -44,6 +44,7 @@ class ScanFusion {
     double max_age_s = 0.5;
     bool deskew = true;
     double deskew_step_s = 0.01;
+    double max_extrapolation_s = 0.03;    // odometry extrapolated this far past its newest sample
     std::int32_t filter_queue_size = 10;  // messages held per input topic
     double filter_timeout_s = 0.3;        // how long one may wait for its transforms
     // A message whose odometry never came is merged without de-skew rather than dropped, so

@@ -231,6 +231,106 @@ TEST_F(ScanMergerTest, WaitsForOdometryThenClamps) {
   EXPECT_TRUE(out.deskewed);
 }
 
+// Odometry at 50 Hz up to 2 s, the robot driving 0.5 m/s along odom x while turning at 1 rad/s
+// (translation and yaw linear in time, so extrapolating at the newest velocity is exact); a
+// scan whose last ray is `past_ns` after the newest odometry, one return from a point fixed in
+// odom at (3, 1) seen by a ray `ray_before_end_s` before the last one.
+class ScanMergerExtrapolationTest : public ::testing::Test {
+ protected:
+  static constexpr double kIncrementS = 0.1 / 360.0;
+  void SetUp() override {
+    setStatic(moving, "base_footprint", "lidar_a", planar(0.0, 0.0, 0.0));
+    for (std::int64_t t = kSecond; t <= 2 * kSecond; t += kSecond / 50)
+      setOdom(moving, t, pose(t));
+    p.lidars = {{"lidar_a", {}}};
+    p.camera_frames.clear();
+    p.transform_wait_s = 0.1;
+    p.max_extrapolation_s = 0.03;
+  }
+  static Transform3 pose(std::int64_t t_ns) {
+    const double t_s = static_cast<double>(t_ns - kSecond) / kSecond;
+    return planar(0.5 * t_s, 0.0, t_s);
+  }
+  // The point (3, 1) of odom in base at t.
+  static Eigen::Vector3d seen(std::int64_t t_ns) {
+    return pose(t_ns).inverse().toIsometry() * Eigen::Vector3d(3.0, 1.0, 0.0);
+  }
+  LaserScanData scan(std::int64_t end_ns, std::size_t ray) const {
+    const std::int64_t stamp_ns = end_ns - std::llround(359 * kIncrementS * 1e9);
+    LaserScanData s = ringScan("lidar_a", stamp_ns, kNaN, kIncrementS);
+    const std::int64_t t_ray =
+        stamp_ns + std::llround(static_cast<double>(ray) * kIncrementS * 1e9);
+    const Eigen::Vector3d q = seen(t_ray);
+    const double ray_angle = s.angle_min_rad + static_cast<double>(ray) * s.angle_increment_rad;
+    s.angle_min_rad += std::atan2(q.y(), q.x()) - ray_angle;
+    s.ranges_m[ray] = static_cast<float>(std::hypot(q.x(), q.y()));
+    return s;
+  }
+  amr::tf::TransformBuffer moving;
+  ScanMergerParams p = params();
+  MergeOutput out;
+};
+
+TEST_F(ScanMergerExtrapolationTest, AScanShortlyPastTheNewestOdometryIsMergedAtOnce) {
+  const std::int64_t end_ns = 2 * kSecond + kSecond / 50;  // 20 ms past the newest odometry
+  const std::size_t ray = 323;  // 10 ms before the last ray: 10 ms past the newest odometry
+  ScanMerger m(p);
+  ASSERT_EQ(m.addScan(scan(end_ns, ray)), AddStatus::kAccepted);
+  ASSERT_EQ(m.merge(end_ns + kSecond / 1000, moving, out), MergeStatus::kOk);
+  EXPECT_EQ(m.counters().motion_extrapolated, 1U);
+  EXPECT_EQ(m.counters().not_ready, 0U);
+  EXPECT_EQ(m.counters().motion_clamped, 0U);
+  EXPECT_TRUE(out.deskewed);
+  EXPECT_EQ(out.scan.stamp_ns, end_ns);
+  ASSERT_EQ(out.points.size(), 1U);
+  const Eigen::Vector3d expected = seen(end_ns);
+  EXPECT_NEAR(out.points[0].x, expected.x(), 1e-3);
+  EXPECT_NEAR(out.points[0].y, expected.y(), 1e-3);
+
+  // With the newest pose instead (no extrapolation, no wait: clamped) the point is off by the
+  // motion of the last 20 ms.
+  auto q = p;
+  q.max_extrapolation_s = 0.0;
+  q.transform_wait_s = 0.0;
+  ScanMerger clamped(q);
+  ASSERT_EQ(clamped.addScan(scan(end_ns, ray)), AddStatus::kAccepted);
+  ASSERT_EQ(clamped.merge(end_ns + kSecond / 1000, moving, out), MergeStatus::kOk);
+  EXPECT_EQ(clamped.counters().motion_clamped, 1U);
+  ASSERT_EQ(out.points.size(), 1U);
+  EXPECT_GT(std::hypot(out.points[0].x - expected.x(), out.points[0].y - expected.y()), 0.01);
+}
+
+TEST_F(ScanMergerExtrapolationTest, AScanFartherPastTheNewestOdometryWaitsAsBefore) {
+  const std::int64_t end_ns = 2 * kSecond + kSecond / 20;  // 50 ms past, the bound is 30 ms
+  ScanMerger m(p);
+  ASSERT_EQ(m.addScan(scan(end_ns, 300)), AddStatus::kAccepted);
+  EXPECT_EQ(m.merge(end_ns + kSecond / 1000, moving, out), MergeStatus::kNotReady);
+  EXPECT_EQ(m.counters().not_ready, 1U);
+  EXPECT_EQ(m.counters().motion_extrapolated, 0U);
+  // Odometry arrives: merged with measured poses only.
+  for (std::int64_t t = 2 * kSecond + kSecond / 50; t <= 2 * kSecond + kSecond / 10;
+       t += kSecond / 50)
+    setOdom(moving, t, pose(t));
+  ASSERT_EQ(m.merge(end_ns + kSecond / 100, moving, out), MergeStatus::kOk);
+  EXPECT_EQ(m.counters().motion_extrapolated, 0U);
+  EXPECT_EQ(m.counters().motion_clamped, 0U);
+  ASSERT_EQ(out.points.size(), 1U);
+  const Eigen::Vector3d expected = seen(end_ns);
+  EXPECT_NEAR(out.points[0].x, expected.x(), 1e-3);
+  EXPECT_NEAR(out.points[0].y, expected.y(), 1e-3);
+}
+
+TEST_F(ScanMergerExtrapolationTest, OneOdometrySampleGivesNoVelocityAndWaits) {
+  amr::tf::TransformBuffer single;
+  setStatic(single, "base_footprint", "lidar_a", planar(0.0, 0.0, 0.0));
+  setOdom(single, 2 * kSecond, pose(2 * kSecond));
+  const std::int64_t end_ns = 2 * kSecond + kSecond / 100;
+  ScanMerger m(p);
+  ASSERT_EQ(m.addScan(scan(end_ns, 300)), AddStatus::kAccepted);
+  EXPECT_EQ(m.merge(end_ns + kSecond / 1000, single, out), MergeStatus::kNotReady);
+  EXPECT_EQ(m.counters().motion_extrapolated, 0U);
+}
+
 TEST_F(ScanMergerTest, StaleAndMissingInputsAreLeftOutAndReported) {
   ScanMerger m(params());
   ASSERT_EQ(m.addScan(ringScan("lidar_a", kSecond, 1.0F)), AddStatus::kAccepted);
@@ -351,6 +451,8 @@ TEST(ScanMergerParams, ValidateNamesEveryProblem) {
   p.max_age_s = -1.0;
   p.depth_decimation = 0;
   EXPECT_EQ(p.validate().size(), 4U);
+  p.max_extrapolation_s = -0.01;
+  EXPECT_EQ(p.validate().size(), 5U);
   EXPECT_THROW(ScanMerger{p}, std::invalid_argument);
 }
 

@@ -360,7 +360,8 @@ TEST(ScanFusionNode, ScansAreHeldUntilOdometryReachesThemThenMerged) {
   }
   const Status* out = g.status("scan_fusion: output /scan");
   ASSERT_NE(out, nullptr);
-  EXPECT_EQ(out->values.at("motion_clamped"), "0");  // odometry covered every output stamp
+  // Odometry covered every output stamp, or came within max_extrapolation_s of it.
+  EXPECT_EQ(out->values.at("motion_clamped"), "0");
   EXPECT_EQ(out->values.at("no_motion"), "0");
 }
 

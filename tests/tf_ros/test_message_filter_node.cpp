@@ -1,6 +1,7 @@
 // tf_ros::MessageFilter on real nodes in the test's own domain: a LaserScan published on a
 // topic is held until /tf covers its last ray, then delivered once; the node timer drops what
-// times out; a jump back of /clock (the listener clears its buffer) drops what is held.
+// times out; a jump back of /clock (the listener clears its buffer) drops what is held; with a
+// maximum extrapolation a scan shortly past the newest transform goes at once.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -150,6 +151,48 @@ TEST(MessageFilterNode, TheNodeTimerDropsWhatTimesOut) {
   EXPECT_EQ(*status.find("front_received"), "2");
   EXPECT_EQ(*status.find("front_delivered"), "1");
   EXPECT_EQ(*status.find("front_dropped"), "1");
+}
+
+TEST(MessageFilterNode, WithMaxExtrapolationAScanShortlyPastTheNewestTransformGoesAtOnce) {
+  auto node = amr::test::makeNode("mf_extrapolation");
+  amr::tf::TransformBuffer buffer;
+  amr::tf_ros::TransformListener listener(*node, buffer);
+  std::vector<int> delivered;
+  amr::tf_ros::MessageFilter<int> filter(*node, listener,
+                                         {.target_frames = {"odom"}, .timeout_s = 30.0},
+                                         [&](int& id) { delivered.push_back(id); });
+  filter.setMaxExtrapolation(0.03);
+  for (const int64_t t : {9'800 * kMs, 9'980 * kMs, 10 * kS})
+    ASSERT_EQ(buffer.setTransform(edge("odom", "laser", 1.0, t), false), amr::tf::SetStatus::Ok);
+  // A1-style scans (negative increment: the stamp is the last ray), 0.1 s of rays.
+  const auto scanEndingAt = [](int64_t end_ns) {
+    return amr::tf::scanTimes(TimePoint{end_ns}, -0.001, 101);
+  };
+  EXPECT_EQ(filter.add(1, "laser", scanEndingAt(10'020 * kMs)), amr::tf::AddStatus::Held);
+  EXPECT_EQ(delivered, std::vector<int>{1});  // 20 ms past the newest transform: at once
+  EXPECT_EQ(filter.add(2, "laser", scanEndingAt(10'050 * kMs)), amr::tf::AddStatus::Held);
+  EXPECT_EQ(delivered.size(), 1u);  // 50 ms past: waits
+  EXPECT_EQ(filter.size(), 1u);
+  ASSERT_EQ(buffer.setTransform(edge("odom", "laser", 1.0, 10'020 * kMs), false),
+            amr::tf::SetStatus::Ok);
+  filter.poll();
+  EXPECT_EQ(delivered, (std::vector<int>{1, 2}));  // now 30 ms past: within the bound
+  EXPECT_EQ(filter.counters().dropped(), 0u);
+}
+
+TEST(MessageFilterNode, ExtrapolationTimesMoveTheLatestCheckBack) {
+  const auto scan = amr::tf::scanTimes(TimePoint{10 * kS}, 0.001, 101);  // 10 s .. 10.1 s
+  const auto moved = amr::tf_ros::extrapolationTimes(scan, 0.03);
+  EXPECT_EQ(moved.stamp.count(), 10 * kS);
+  EXPECT_EQ(moved.earliest.count(), 10 * kS);
+  EXPECT_EQ(moved.latest.count(), 10'070 * kMs);
+  const auto image = amr::tf_ros::extrapolationTimes(amr::tf::pointTimes(TimePoint{10 * kS}), 0.03);
+  EXPECT_EQ(image.stamp.count(), 9'970 * kMs);
+  EXPECT_EQ(image.earliest.count(), 9'970 * kMs);
+  EXPECT_EQ(image.latest.count(), 9'970 * kMs);
+  const auto same = amr::tf_ros::extrapolationTimes(scan, 0.0);
+  EXPECT_EQ(same.latest, scan.latest);
+  EXPECT_EQ(same.earliest, scan.earliest);
 }
 
 TEST(MessageFilterNode, AJumpBackInTimeDropsHeldMessagesAsCleared) {

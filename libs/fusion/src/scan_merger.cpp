@@ -13,6 +13,9 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kNsPerS = 1e9;
+// Velocity for extrapolation: over the newest 10 ms of odometry (within its newest interval at
+// 50 Hz or faster, so the newest measured velocity, not an average over older motion).
+constexpr std::int64_t kVelocityWindowNs = 10'000'000;
 
 bool finite(double v) {
   return std::isfinite(v);
@@ -95,6 +98,8 @@ std::vector<std::string> ScanMergerParams::validate() const {
     errors.emplace_back("deskew_step_s must be in [1e-4, 1]");
   if (!finite(transform_wait_s) || transform_wait_s < 0.0)
     errors.emplace_back("transform_wait_s must be >= 0");
+  if (!finite(max_extrapolation_s) || max_extrapolation_s < 0.0 || max_extrapolation_s > 1.0)
+    errors.emplace_back("max_extrapolation_s must be in [0, 1]");
   if (depth_decimation < 1 || depth_decimation > 64)
     errors.emplace_back("depth_decimation must be in [1, 64]");
   if (!finite(depth_min_height_m) || !finite(depth_max_height_m) ||
@@ -314,6 +319,11 @@ MergeStatus ScanMerger::merge(std::int64_t now_ns, const tf::TransformBuffer& tf
   bool have_motion = true;
   std::int64_t motion_limit_ns = std::numeric_limits<std::int64_t>::max();
   geometry::Transform3 odom_base_out;
+  // Past the newest odometry within max_extrapolation_s: poses continue from `to` at the
+  // velocity from `from` (kVelocityWindowNs earlier) to `to`.
+  bool extrapolate = false;
+  geometry::Transform3 extrapolate_from;
+  geometry::Transform3 extrapolate_to;
   if (have_motion) {
     const auto latest = tf.latestCommonTime(params_.odom_frame, params_.base_frame);
     if (!latest.ok()) {
@@ -322,15 +332,37 @@ MergeStatus ScanMerger::merge(std::int64_t now_ns, const tf::TransformBuffer& tf
     } else if (latest.value().count() != 0) {  // 0: all static, no motion to follow
       motion_limit_ns = latest.value().count();
       if (out_ns > motion_limit_ns) {
-        if (static_cast<double>(now_ns - out_ns) < params_.transform_wait_s * kNsPerS) {
-          ++counters_.not_ready;
-          return MergeStatus::kNotReady;
+        const bool within_extrapolation =
+            static_cast<double>(out_ns - motion_limit_ns) <= params_.max_extrapolation_s * kNsPerS;
+        if (within_extrapolation) {
+          const auto before = tf.lookup(params_.odom_frame, params_.base_frame,
+                                        tf::TimePoint(motion_limit_ns - kVelocityWindowNs));
+          const auto newest =
+              tf.lookup(params_.odom_frame, params_.base_frame, tf::TimePoint(motion_limit_ns));
+          if (before.ok() && newest.ok()) {
+            extrapolate_from = before.value().transform;
+            extrapolate_to = newest.value().transform;
+            extrapolate = true;
+            ++counters_.motion_extrapolated;
+          }
         }
-        ++counters_.motion_clamped;
+        if (!extrapolate) {
+          // Not within the bound, or a single odometry sample (no velocity): wait, then clamp.
+          if (static_cast<double>(now_ns - out_ns) < params_.transform_wait_s * kNsPerS) {
+            ++counters_.not_ready;
+            return MergeStatus::kNotReady;
+          }
+          ++counters_.motion_clamped;
+        }
       }
     }
   }
   auto motionAt = [&](std::int64_t t_ns) -> tf::Result<geometry::Transform3> {
+    if (extrapolate && t_ns > motion_limit_ns) {
+      const double ratio = static_cast<double>(t_ns - motion_limit_ns + kVelocityWindowNs) /
+                           static_cast<double>(kVelocityWindowNs);
+      return geometry::interpolate(extrapolate_from, extrapolate_to, ratio);
+    }
     const auto r = tf.lookup(params_.odom_frame, params_.base_frame,
                              tf::TimePoint(std::min(t_ns, motion_limit_ns)));
     if (!r.ok()) return r.error();

@@ -1,11 +1,22 @@
 #include "amr/tf_ros/message_filter.hpp"
 
+#include <algorithm>
+
 namespace amr::tf_ros {
 
 FrameAndTimes frameAndTimes(const msg::LaserScan& scan) {
   return {std::string(dds::view(scan.header.frame_id)),
           tf::scanTimes(tf::TimePoint{toNanoseconds(scan.header.stamp)},
                         static_cast<double>(scan.time_increment), scan.ranges._length)};
+}
+
+tf::MessageTimes extrapolationTimes(const tf::MessageTimes& times, double max_extrapolation_s) {
+  if (!(max_extrapolation_s > 0.0) || times.stamp <= tf::TimePoint{0}) return times;
+  const auto shift = std::min(tf::durationFromSeconds(max_extrapolation_s),
+                              times.latest - tf::TimePoint{1});  // stamps stay > 0
+  const tf::TimePoint latest = times.latest - shift;
+  const tf::TimePoint earliest = std::min(times.earliest, latest);
+  return {std::clamp(times.stamp, earliest, latest), earliest, latest};
 }
 
 void addDiagnostics(DiagnosticStatusBuilder& status, const tf::MessageFilterCounters& counters,

@@ -50,6 +50,10 @@ struct ScanMergerParams {
   // When the output stamp is newer than the newest odometry, merge() waits (NotReady) this long
   // (in the caller's time), then uses the newest odometry pose and counts motion_clamped.
   double transform_wait_s = 0.1;
+  // An output stamp newer than the newest odometry by at most this much is merged at once, the
+  // poses past it extrapolated at the velocity of the newest 10 ms of odometry (counted:
+  // motion_extrapolated); 0: wait as above.
+  double max_extrapolation_s = 0.0;
 
   int depth_decimation = 2;          // every n-th row and column (1 = every pixel)
   double depth_min_height_m = 0.03;  // above the floor: keeps low boxes, drops the floor
@@ -122,10 +126,11 @@ struct InputCounters {
 
 struct MergerCounters {
   std::uint64_t merges = 0;
-  std::uint64_t not_ready = 0;       // merge() waited for odometry at the output stamp
-  std::uint64_t motion_clamped = 0;  // merges that used the newest odometry after the wait
-  std::uint64_t no_motion = 0;       // merges without de-skew: odom -> base unavailable
-  std::uint64_t wrong_frame = 0;     // messages from a frame that is not configured
+  std::uint64_t not_ready = 0;            // merge() waited for odometry at the output stamp
+  std::uint64_t motion_clamped = 0;       // merges that used the newest odometry after the wait
+  std::uint64_t motion_extrapolated = 0;  // merges past the newest odometry, extrapolated
+  std::uint64_t no_motion = 0;            // merges without de-skew: odom -> base unavailable
+  std::uint64_t wrong_frame = 0;          // messages from a frame that is not configured
 };
 
 /// One point in the base frame at the output stamp, a real return.

@@ -55,6 +55,13 @@ FrameAndTimes frameAndTimes(const M& message) {
 // A scan covers its rays: stamp + i * time_increment, either sign (tf::scanTimes).
 FrameAndTimes frameAndTimes(const msg::LaserScan& scan);
 
+// The times a filter checks when its receiver extrapolates odometry up to
+// `max_extrapolation_s` past the newest transform (ScanMergerParams::max_extrapolation_s): the
+// check at `latest` moves back by it, `earliest` and `stamp` no later than that (an image, one
+// instant, is checked max_extrapolation_s before its stamp). The stamp keeps its place in the
+// span, so the delivery order of one topic's messages stays theirs. 0 returns `times`.
+tf::MessageTimes extrapolationTimes(const tf::MessageTimes& times, double max_extrapolation_s);
+
 // The counters as key-values of a /diagnostics status: `<prefix>received`, `delivered`,
 // `dropped` (the sum), `dropped_queue_full`, `dropped_timeout`, ... one per tf::DropReason.
 // The prefix tells two filters in one status apart ("front_"). The level is the node's call.
@@ -94,10 +101,17 @@ class MessageFilter {
   MessageFilter(const MessageFilter&) = delete;
   MessageFilter& operator=(const MessageFilter&) = delete;
 
+  // A message is ready when the transforms reach `max_extrapolation_s` before its latest time
+  // (extrapolationTimes): for a receiver that extrapolates the rest. 0 (the default): all of it.
+  void setMaxExtrapolation(double max_extrapolation_s) {
+    max_extrapolation_s_ = max_extrapolation_s;
+  }
+
   // Holds `message` as received now (node clock) and delivers whatever is ready.
   tf::AddStatus add(T message, std::string frame, const tf::MessageTimes& times) {
     const tf::AddStatus status =
-        core_.add(std::move(message), std::move(frame), times, tf::TimePoint{node_.nowNs()});
+        core_.add(std::move(message), std::move(frame),
+                  extrapolationTimes(times, max_extrapolation_s_), tf::TimePoint{node_.nowNs()});
     poll();
     return status;
   }
@@ -142,6 +156,7 @@ class MessageFilter {
   std::uint64_t transforms_id_ = 0;
   std::uint64_t clear_id_ = 0;
   std::uint64_t timer_id_ = 0;
+  double max_extrapolation_s_ = 0.0;
   std::shared_ptr<int> alive_ = std::make_shared<int>(0);  // subscriptions outlive the filter
 };
 
