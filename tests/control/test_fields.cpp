@@ -255,7 +255,7 @@ TEST(DapfSidestep, HeadOnTrackOnTheLineStepsRight) {
   // radius 0.3 at (1.671, 0) comes at -0.5 m/s along x: rho = 1.671 - 0.371 - 0.3 = 1.0.
   // V_perp of (4.17) is zero on the line. The obstacle's line runs along (1, 0), its left is
   // (0, 1); the robot is on the line and no point says which side is freer: the right, -1.
-  // Deficit 0.285 + 0.3 + 0.05 - 0 = 0.635 m (>= 0.1: full strength); v = max(0.5, 0.5):
+  // Deficit 0.285 + 0.3 + 0.15 - 0 = 0.735 m (>= 0.1: full strength); v = max(0.5, 0.5):
   //   sidestep = 5 * 0.5 * 2 / max(1.0, 0.1) * (-1) * (0, 1) = (0, -5);  along = 5 e_iR = (-5, 0).
   DapfController controller({}, {});
   std::vector<Pose2> path;
@@ -269,12 +269,12 @@ TEST(DapfSidestep, HeadOnTrackOnTheLineStepsRight) {
   expectVector(out.forces.dynamic_perpendicular, 0.0, -5.0, 1e-9);
   expectVector(out.forces.dynamic_along, -5.0, 0.0, 1e-9);
   // The side is kept for the encounter: the robot 0.2 m to the left of the line now (the
-  // noise of a track could put it there) is still pushed right, with the deficit 0.635 + 0.2.
+  // noise of a track could put it there) is still pushed right, with the deficit 0.735 + 0.2.
   controller.setState({0, 0.2, 0}, {});
   out = controller.update(0.05);
   EXPECT_LT(out.forces.dynamic_perpendicular.y(), -4.0);
-  // Clear of the line by the deficit (0.285 + 0.3 + 0.05 = 0.635 m to the right): no push.
-  controller.setState({0, -0.64, 0}, {});
+  // Clear of the line by the deficit (0.285 + 0.3 + 0.15 = 0.735 m to the right): no push.
+  controller.setState({0, -0.74, 0}, {});
   out = controller.update(0.05);
   EXPECT_NEAR(out.forces.dynamic_perpendicular.norm(), 0.0, 1e-12);
 }

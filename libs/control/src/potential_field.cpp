@@ -278,7 +278,9 @@ Eigen::Vector2d DapfController::sidestep(const Obstacle& track, const Eigen::Vec
   double half_width = 0.0;
   for (const Eigen::Vector2d& v : footprint().polygon())
     half_width = std::max(half_width, std::abs((rotation * v).dot(left)));
-  const double deficit = half_width + track.radius_m + 0.05 - side * offset;
+  // 0.15 m beyond the disc: the tracker's radius of a box seen from one side is short of its
+  // half-diagonal.
+  const double deficit = half_width + track.radius_m + 0.15 - side * offset;
   if (deficit <= 0.0) return Eigen::Vector2d::Zero();  // clear of its line
   const double speed = std::max(relative.norm(), obstacle_speed);
   return dapf_.eta_v * speed * dapf_.dynamic_min_sin / std::max(rho_m, 0.1) *
@@ -376,6 +378,10 @@ Proposal DapfController::propose(const ControlContext& context) {
   sidestep_dir_ = f.dynamic_perpendicular.norm() > 1e-9 && dynamic_side_ != 0
                       ? Eigen::Vector2d(f.dynamic_perpendicular.normalized())
                       : Eigen::Vector2d::Zero();
+  // While stepping aside, the local goal does not pull back across (a path replanned around
+  // the moving obstacle swings from one side to the other).
+  const double against = f.attraction_local.dot(sidestep_dir_);
+  if (against < 0.0) f.attraction_local -= against * sidestep_dir_;
   f.escape = escapeForce(dapf_.escape, context, traps(), f.repulsion,
                          f.attraction_local + f.attraction_goal);
   f.total = f.attraction_local + f.attraction_goal + f.repulsion + f.repulsion_goal +
