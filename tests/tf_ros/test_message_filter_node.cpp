@@ -14,6 +14,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/runtime/diagnostics.hpp"
 #include "amr/runtime/time.hpp"
+#include "amr/tf_ros/cloud_intake.hpp"
 #include "amr/tf_ros/message_filter.hpp"
 #include "amr/tf_ros/transform_broadcaster.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
@@ -193,6 +194,33 @@ TEST(MessageFilterNode, ExtrapolationTimesMoveTheLatestCheckBack) {
   const auto same = amr::tf_ros::extrapolationTimes(scan, 0.0);
   EXPECT_EQ(same.latest, scan.latest);
   EXPECT_EQ(same.earliest, scan.earliest);
+}
+
+// What CloudIntake hands on for a cloud stamped shortly past the newest odometry.
+TEST(MessageFilterNode, LookupExtrapolatedContinuesAtTheNewestVelocityWithinTheBound) {
+  amr::tf::TransformBuffer buffer;
+  // 0.5 m/s along x, sampled every 20 ms up to 10 s.
+  for (int64_t t = 9'800 * kMs; t <= 10 * kS; t += 20 * kMs) {
+    const double x = 0.5 * static_cast<double>(t - 9 * kS) * 1e-9;
+    ASSERT_EQ(buffer.setTransform(edge("odom", "base_link", x, t), false), amr::tf::SetStatus::Ok);
+  }
+  bool extrapolated = false;
+  const auto at = amr::tf_ros::lookupExtrapolated(buffer, "odom", "base_link",
+                                                  TimePoint{10'020 * kMs}, 0.03, &extrapolated);
+  ASSERT_TRUE(at.ok());
+  EXPECT_TRUE(extrapolated);
+  EXPECT_NEAR(at.value().translation.x(), 0.5 * 1.02, 1e-9);
+  const auto inside = amr::tf_ros::lookupExtrapolated(buffer, "odom", "base_link",
+                                                      TimePoint{9'990 * kMs}, 0.03, &extrapolated);
+  ASSERT_TRUE(inside.ok());
+  EXPECT_FALSE(extrapolated);
+  EXPECT_NEAR(inside.value().translation.x(), 0.5 * 0.99, 1e-9);
+  EXPECT_FALSE(
+      amr::tf_ros::lookupExtrapolated(buffer, "odom", "base_link", TimePoint{10'050 * kMs}, 0.03)
+          .ok());  // past the bound
+  EXPECT_FALSE(
+      amr::tf_ros::lookupExtrapolated(buffer, "odom", "base_link", TimePoint{10'020 * kMs}, 0.0)
+          .ok());  // 0: no extrapolation
 }
 
 TEST(MessageFilterNode, AJumpBackInTimeDropsHeldMessagesAsCleared) {

@@ -1,5 +1,6 @@
 #include "amr/tf_ros/cloud_intake.hpp"
 
+#include <chrono>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -7,6 +8,30 @@
 #include "amr/runtime/topics.hpp"
 
 namespace amr::tf_ros {
+
+tf::Result<geometry::Transform3> lookupExtrapolated(const tf::TransformBuffer& buffer,
+                                                    std::string_view target,
+                                                    std::string_view source, tf::TimePoint t,
+                                                    double max_extrapolation_s,
+                                                    bool* extrapolated) {
+  if (extrapolated != nullptr) *extrapolated = false;
+  const auto exact = buffer.lookup(target, source, t);
+  if (exact.ok()) return exact.value().transform;
+  if (!(max_extrapolation_s > 0.0)) return exact.error();
+  const auto latest = buffer.latestCommonTime(target, source);
+  if (!latest.ok() || latest.value() <= tf::TimePoint{0} || t <= latest.value() ||
+      t - latest.value() > tf::durationFromSeconds(max_extrapolation_s))
+    return exact.error();
+  // The newest velocity: within the newest interval of 50 Hz odometry.
+  constexpr tf::Duration kWindow = std::chrono::milliseconds(10);
+  const auto from = buffer.lookup(target, source, latest.value() - kWindow);
+  const auto to = buffer.lookup(target, source, latest.value());
+  if (!from.ok() || !to.ok()) return exact.error();
+  if (extrapolated != nullptr) *extrapolated = true;
+  const double ratio = static_cast<double>((t - latest.value() + kWindow).count()) /
+                       static_cast<double>(kWindow.count());
+  return geometry::interpolate(from.value().transform, to.value().transform, ratio);
+}
 
 CloudIntake::CloudIntake(Node& node, TransformListener& listener, CloudIntakeParams params,
                          Callback on_cloud)
@@ -20,6 +45,7 @@ CloudIntake::CloudIntake(Node& node, TransformListener& listener, CloudIntakePar
                               .queue_size = p_.queue_size,
                               .timeout_s = p_.timeout_s},
       [this](Cloud& cloud) { deliver(cloud); });
+  filter_->setMaxExtrapolation(p_.max_extrapolation_s);
   filter_->setDropCallback([this](const Cloud& cloud, tf::DropReason reason, std::string_view why) {
     filter_drop_.note(node_.nowNs(), std::string(tf::toString(reason)) + " (frame '" +
                                          cloud.frame_id + "')" +
@@ -55,15 +81,20 @@ std::optional<Cloud> CloudIntake::parse(const msg::PointCloud2& m) {
 
 void CloudIntake::deliver(const Cloud& cloud) {
   const tf::TimePoint t{cloud.stamp_ns};
-  const auto sensor = buffer_.lookup(p_.target_frame, cloud.frame_id, t);
-  const auto base = buffer_.lookup(p_.target_frame, p_.robot_base_frame, t);
+  bool sensor_extrapolated = false;
+  bool base_extrapolated = false;
+  const auto sensor = lookupExtrapolated(buffer_, p_.target_frame, cloud.frame_id, t,
+                                         p_.max_extrapolation_s, &sensor_extrapolated);
+  const auto base = lookupExtrapolated(buffer_, p_.target_frame, p_.robot_base_frame, t,
+                                       p_.max_extrapolation_s, &base_extrapolated);
   if (!sensor.ok() || !base.ok()) {
     lookup_failed_.note(node_.nowNs(),
                         !sensor.ok() ? sensor.error().message : base.error().message);
     return;
   }
   ++delivered_;
-  on_cloud_(CloudInFrame{cloud, sensor.value().transform, base.value().transform});
+  if (sensor_extrapolated || base_extrapolated) ++extrapolated_;
+  on_cloud_(CloudInFrame{cloud, sensor.value(), base.value()});
 }
 
 void CloudIntake::report(DiagnosticStatusBuilder& s, double period_s) {
@@ -71,6 +102,7 @@ void CloudIntake::report(DiagnosticStatusBuilder& s, double period_s) {
   period_received_ = 0;
   s.add("received", received_);
   s.add("delivered", delivered_);
+  s.add("extrapolated", extrapolated_);
   addDiagnostics(s, filter_->counters(), "tf_");
   s.add("tf_held", static_cast<std::uint64_t>(filter_->size()));
   s.add("dropped_before_clock", before_clock_);

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "amr/geometry/se3.hpp"
 #include "amr/msg/types.hpp"
@@ -30,7 +31,19 @@ struct CloudIntakeParams {
   std::size_t queue_size = 10;  // clouds held while their transforms are missing
   double timeout_s = 0.3;       // held longer: dropped (timeout)
   double recent_s = 5.0;        // a problem this recent makes the status WARN, a cloud older STALE
+  // A cloud stamped at most this much past the newest transform is delivered at once, the
+  // transforms extrapolated (lookupExtrapolated; counted `extrapolated`). 0: wait for them.
+  double max_extrapolation_s = 0.0;
 };
+
+// buffer.lookup(target, source, t); when t is past the chain's newest common time by at most
+// `max_extrapolation_s`, the transform there continued at the velocity of its newest 10 ms
+// (translation and rotation linear in time). `extrapolated` (optional) says which it was.
+tf::Result<geometry::Transform3> lookupExtrapolated(const tf::TransformBuffer& buffer,
+                                                    std::string_view target,
+                                                    std::string_view source, tf::TimePoint t,
+                                                    double max_extrapolation_s,
+                                                    bool* extrapolated = nullptr);
 
 // A cloud whose transforms are known at its stamp.
 struct CloudInFrame {
@@ -58,6 +71,7 @@ class CloudIntake {
 
   std::uint64_t received() const { return received_; }
   std::uint64_t delivered() const { return delivered_; }
+  std::uint64_t extrapolated() const { return extrapolated_; }
 
  private:
   std::optional<Cloud> parse(const msg::PointCloud2& m);
@@ -69,6 +83,7 @@ class CloudIntake {
   Callback on_cloud_;
   std::uint64_t received_ = 0;
   std::uint64_t delivered_ = 0;
+  std::uint64_t extrapolated_ = 0;
   std::uint64_t period_received_ = 0;
   std::int64_t last_cloud_ns_ = 0;  // node clock
   std::uint64_t before_clock_ = 0;
