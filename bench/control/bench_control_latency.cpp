@@ -7,10 +7,10 @@
 //  - raw LaserScans on /scan_front and /scan_rear at about 10 Hz each (every 100.3 and 99.6 ms,
 //    so their phase to the odometry and to the controller's timer drifts; 360 rays over 0.1 s,
 //    a 3 m room, a 0.4 m wide obstacle 1 m in front of the front lidar), each stamped so its
-//    last ray is now. By default an odometry sample at the last ray's time goes out just
-//    before the scan (the fusion's tf filter and de-skew need odometry up to the last ray);
-//    --free-odometry keeps odometry on its own 50 Hz schedule, so the fusion waits for the next
-//    sample (up to 20 ms).
+//    last ray is now. By default odometry runs on its own 50 Hz schedule, as on the robot, so
+//    the newest sample is up to 20 ms older than a scan's last ray (the fusion extrapolates it,
+//    max_extrapolation_s); --aligned-odometry sends a sample at the last ray's time just before
+//    each scan instead (nothing to extrapolate).
 // Each scan becomes one /scan_points stamped with the scan's last ray (ScanMerger; two scans
 // delivered together make one, with the newer stamp), and the controller's status names the
 // stamp of the points its cycle used (points_stamp). Per scan the bench measures the time from
@@ -19,7 +19,8 @@
 // before its status); and, to split the path, to this process's receipt of the first
 // /scan_points that holds the scan (the fusion's part, one DDS hop more than the controller sees).
 // --timer-only runs the controller with cycle_on_points:=false (the 20 Hz timer alone).
-// Usage: amr_bench_control_latency [--scans N (600)] [--timer-only] [--free-odometry]
+// Usage: amr_bench_control_latency [--scans N (600)] [--timer-only] [--aligned-odometry]
+//        (--free-odometry: the default, accepted as before)
 #include <unistd.h>
 
 #include <algorithm>
@@ -265,7 +266,7 @@ class Bench {
 
 int main(int argc, char** argv) {
   int scans = 600;
-  bool timer_only = false, free_odometry = false;
+  bool timer_only = false, free_odometry = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--scans" && i + 1 < argc) {
@@ -274,8 +275,10 @@ int main(int argc, char** argv) {
       timer_only = true;
     } else if (a == "--free-odometry") {
       free_odometry = true;
+    } else if (a == "--aligned-odometry") {
+      free_odometry = false;
     } else {
-      std::fprintf(stderr, "usage: %s [--scans N] [--timer-only] [--free-odometry]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--scans N] [--timer-only] [--aligned-odometry]\n", argv[0]);
       return 2;
     }
   }
