@@ -108,6 +108,7 @@ TEST(NavigationConfig, MirrorsTheShippedParameterFiles) {
     KEY(y, f, "range_max_m", s.output_range_max_m);
     KEY(y, f, "max_age_s", s.max_age_s);
     KEY(y, f, "deskew", s.deskew);
+    KEY(y, f, "max_extrapolation_s", s.max_extrapolation_s);
     KEY(y, f, "depth_decimation", s.depth_decimation);
     KEY(y, f, "depth_min_height_m", s.depth_min_height_m);
     KEY(y, f, "depth_max_height_m", s.depth_max_height_m);

@@ -135,6 +135,7 @@ NavigationStackConfig shippedNavigationConfig() {
   c.scan_fusion.output_range_max_m = 12.0;
   c.scan_fusion.max_age_s = 0.5;
   c.scan_fusion.deskew = true;
+  c.scan_fusion.max_extrapolation_s = 0.03;
   c.scan_fusion.depth_decimation = 2;
   c.scan_fusion.depth_min_height_m = 0.03;
   c.scan_fusion.depth_max_height_m = 1.0;
@@ -186,20 +187,15 @@ NavigationStackConfig shippedNavigationConfig() {
   c.tracker_scan_time_s = 0.143;
   c.tracker = perception::ObstacleTrackerParams{};
 
-  // config/params/controller.yaml.
+  // config/params/controller.yaml: rate_hz and odom_timeout_s are the node's; its controller and
+  // monitor keys equal the libs/control defaults (the drift test reads each one), which move
+  // together with the file while the controller is tuned.
   c.controller.algorithm = control::Algorithm::kDapf;
   c.controller_rate_hz = 20.0;
   c.odom_timeout_s = 0.5;
-  c.controller.common.local_goal_distance_m = 1.5;
-  c.controller.common.max_speed_mps = 0.5;
-  c.controller.common.xy_goal_tolerance_m = 0.10;
-  c.controller.common.yaw_goal_tolerance_rad = 0.15;
-  c.controller.dapf.eta_v = 5.0;
-  c.controller.dapf.dynamic_form = control::DynamicForm::kDerived;
-  c.monitor.horizon_s = 0.5;
-  c.monitor.stop_margin_m = 0.05;
-  c.monitor.slow_margin_m = 0.15;
-  c.monitor.max_age_s = 0.5;
+  c.controller.common = control::ControllerParams{};
+  c.controller.dapf = control::DapfParams{};
+  c.monitor = control::CollisionMonitorParams{};
   return c;
 }
 
