@@ -219,6 +219,23 @@ void declareLocalization(params::Group g, localization::LocalizerParams& l, std:
                             "independent)",
              .min = 0.0,
              .max = 1.0});
+  g.declare("unmapped_min_distance_m", l.unmapped_min_distance_m,
+            {.description = "seen from the estimate, an end point in free space this far from "
+                            "the map's obstacles (clear line to it) is an unmapped object: left "
+                            "out (0: off)",
+             .unit = "m",
+             .min = 0.0,
+             .max = 100.0});
+  g.declare("unmapped_max_fraction", l.unmapped_max_fraction,
+            {.description = "if more of a scan's beams are unmapped, all are used (the estimate "
+                            "is in doubt)",
+             .min = 0.0,
+             .max = 1.0});
+  g.declare("unmapped_min_cluster_weight", l.unmapped_min_cluster_weight,
+            {.description = "unmapped returns are judged only when the estimate's cluster holds "
+                            "this share of the weight",
+             .min = 0.0,
+             .max = 1.0});
   g.declare("ess_floor_ratio", l.ess_floor_ratio,
             {.description = "while the cloud is spread, one scan leaves at least this share of "
                             "effective particles (0: off; the hypothesis cap does this job)",

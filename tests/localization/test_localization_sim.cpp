@@ -4,7 +4,8 @@
 // LocalizerParams (only the seed varies); errors are against the World's ground truth at each
 // scan's stamp. Per map: tracking over a 2-minute drive, recovery from a 5 m kidnap; on office
 // convergence from a uniform belief, on cim_lab what a uniform belief does in the symmetric
-// corridor (and what it reports). Cameras are off: the localizer uses the lidars only.
+// corridor (and what it reports); on narrow_passage tracking through (and standing in) the gap
+// between two unmapped blocks. Cameras are off: the localizer uses the lidars only.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -304,6 +305,46 @@ TEST(LocalizationSim, OfficeRecoversFromAKidnapWithin20s) {
                         {14.0, 2.0, kPi},
                         {11.0, 2.0, kPi},
                         {8.0, 2.5, kPi}});
+}
+
+// narrow_passage (config/scenarios/narrow_passage.yaml): two unmapped 1 x 0.58 m blocks leave a
+// 0.80 m gap at x = 10 in the cim_lab corridor. Standing in the gap most beams end on the blocks,
+// 0.6 m from any mapped wall, so they explain nothing about the map and must not pull the belief
+// onto a pose where they would land on a wall, nor read as a kidnap. The robot drives into the
+// gap, shuffles 0.2 m back and forth there, turning, for about 30 s (what a controller creeping
+// through does), then drives on: the error must stay below 0.25 m throughout.
+TEST(LocalizationSim, KeepsTrackInTheNarrowPassageBetweenUnmappedBlocks) {
+  Harness h(scenario("config/scenarios/narrow_passage.yaml", 2));
+  auto stage = std::make_shared<LocalizationStage>(h, defaultsWithSeed(h));
+  ASSERT_EQ(stage->localizer.setInitialPose({1.0, 0.0, 0.0}, initialCovariance()), Status::kOk);
+  h.addStage(stage);
+  std::vector<Pose2> points{{9.0, 0.0, 0.0}, {10.0, 0.0, 0.0}};
+  for (int k = 0; k < 16; ++k) {  // shuffle 0.2 m either way, turning 0.08 rad
+    const double side = k % 2 == 0 ? 1.0 : -1.0;
+    points.push_back({10.0 + 0.3 * side, 0.0, 0.08 * side});
+  }
+  points.push_back({19.0, 0.0, 0.0});
+  drive(h, std::make_shared<Route>(std::move(points)));
+  h.runFor(80.0);
+  ASSERT_GT(stage->samples.size(), 100U);
+  double in_gap_s = 0.0;  // time with the robot's centre between the blocks (x 9.5 .. 10.5)
+  double last_t = -1.0;
+  for (const auto& s : stage->samples) {
+    const Pose2 t = stage->truthAt(static_cast<std::int64_t>(s.t_s * 1e9));
+    if (last_t >= 0.0 && std::abs(t.x - 10.0) < 0.5) in_gap_s += s.t_s - last_t;
+    last_t = s.t_s;
+  }
+  const Rms r = rmsOf(stage->samples);
+  const Pose2 end = h.world().truth().pose;
+  std::printf(
+      "narrow_passage, 80 s, %zu updates, %.1f s in the gap, ends at (%.2f, %.2f): RMS %.3f m, "
+      "%.2f deg, max %.3f m\n",
+      stage->samples.size(), in_gap_s, end.x, end.y, r.position_m, r.yaw_deg, r.max_m);
+  EXPECT_EQ(h.metrics()["collisions"], 0.0);
+  EXPECT_GT(in_gap_s, 20.0) << "the robot must stay in the gap";
+  EXPECT_GT(end.x, 18.0) << "and drive through it";
+  EXPECT_LT(r.max_m, 0.25);
+  EXPECT_LE(r.position_m, 0.1);
 }
 
 // What a run from a uniform belief did: when the error fell below 0.3 m for good, when the

@@ -209,4 +209,47 @@ TEST(MonteCarloLocalizer, FirstScanAfterSetUniformDrawsHeadings) {
   EXPECT_GE(drawn, 4 * uniform);
 }
 
+// Returns from unmapped obstacles, judged at the established pose: end points in free space
+// away from the mapped walls with a clear line from the robot are left out; a return through
+// a mapped wall (the L block) or outside the map is kept; when nearly all are unmapped, all
+// are used.
+TEST(MonteCarloLocalizer, LeavesOutReturnsFromUnmappedObstacles) {
+  const OccupancyGrid g = room();
+  const Pose2 truth{0.5, 0.6, 0.0};
+  std::vector<Eigen::Vector2d> scan = scanAt(g, truth);
+  const std::size_t mapped = scan.size();
+  for (int k = 0; k < 5; ++k)  // a box at (1.5, 0.55 .. 0.65): 0.4 m from the wall and block
+    scan.emplace_back(1.0, -0.05 + 0.025 * k);
+  scan.emplace_back(1.5, 1.4);   // (2.0, 2.0) is free, but behind the L block: a contradiction
+  scan.emplace_back(-1.5, 0.0);  // (-1.0, 0.6): outside the room (unknown)
+  auto run = [&](const LocalizerParams& p, const std::vector<Eigen::Vector2d>& points) {
+    MonteCarloLocalizer loc(p);
+    EXPECT_EQ(loc.setMap(g), Status::kOk);
+    EXPECT_EQ(loc.setInitialPose(truth, Eigen::Vector3d(1e-4, 1e-4, 1e-4).asDiagonal()),
+              Status::kOk);
+    EXPECT_EQ(loc.predict(Pose2{}, 0), Status::kOk);
+    amr::localization::UpdateReport report;
+    EXPECT_EQ(loc.update(points, 0, &report), Status::kOk);
+    return report.unmapped_beams;
+  };
+  LocalizerParams p;
+  EXPECT_EQ(run(p, scan), 5U);
+  // Nearly all unmapped (more than unmapped_max_fraction): the estimate is in doubt, all used.
+  std::vector<Eigen::Vector2d> box_only(scan.begin() + static_cast<std::ptrdiff_t>(mapped),
+                                        scan.begin() + static_cast<std::ptrdiff_t>(mapped) + 5);
+  box_only.insert(box_only.end(), scan.begin(), scan.begin() + 3);
+  EXPECT_EQ(run(p, box_only), 5U);  // 5 of 8: below 0.9
+  p.unmapped_max_fraction = 0.6;
+  EXPECT_EQ(run(p, box_only), 0U);
+  p = LocalizerParams{};
+  p.unmapped_min_distance_m = 0.0;  // off
+  EXPECT_EQ(run(p, scan), 0U);
+  p = LocalizerParams{};
+  p.unmapped_min_distance_m = 0.5;  // the box is 0.4 m from the walls: mapped enough
+  EXPECT_EQ(run(p, scan), 0U);
+  p = LocalizerParams{};
+  p.unmapped_max_fraction = 1.5;
+  EXPECT_FALSE(p.validate().empty());
+}
+
 }  // namespace

@@ -234,6 +234,12 @@ std::vector<std::string> LocalizerParams::validate() const {
   if (!(beam_weight > 0.0 && beam_weight <= 1.0)) e.push_back("beam_weight must be in (0, 1]");
   if (!nonNegative(hypothesis_evidence_cap_nats))
     e.push_back("hypothesis_evidence_cap_nats must be finite and >= 0");
+  if (!nonNegative(unmapped_min_distance_m))
+    e.push_back("unmapped_min_distance_m must be finite and >= 0");
+  if (!(unmapped_max_fraction >= 0.0 && unmapped_max_fraction <= 1.0))
+    e.push_back("unmapped_max_fraction must be in [0, 1]");
+  if (!(unmapped_min_cluster_weight >= 0.0 && unmapped_min_cluster_weight <= 1.0))
+    e.push_back("unmapped_min_cluster_weight must be in [0, 1]");
   if (global_yaw_samples < 0) e.push_back("global_yaw_samples must be >= 0");
   if (!nonNegative(global_spread_m)) e.push_back("global_spread_m must be finite and >= 0");
   if (!(ess_floor_ratio >= 0.0 && ess_floor_ratio < 1.0))
@@ -264,6 +270,7 @@ Status MonteCarloLocalizer::setMap(const maps::OccupancyGrid& map, int occupied_
                                    int free_threshold) {
   if (!map.validate().empty()) return Status::kInvalidInput;
   map_ = map;
+  free_threshold_ = free_threshold;
   const auto w = static_cast<std::size_t>(map.width);
   const auto h = static_cast<std::size_t>(map.height);
   // Squared distance in cells to the nearest occupied cell: columns, then rows.
@@ -327,6 +334,44 @@ geometry::Pose2 MonteCarloLocalizer::randomFreePose() {
   const double gy = cy * map_.resolution_m;
   return {map_.origin.x + c * gx - s * gy, map_.origin.y + s * gx + c * gy,
           geometry::normalizeAngle(-kPi + 2.0 * kPi * unit(rng_))};
+}
+
+std::size_t MonteCarloLocalizer::removeUnmapped(const geometry::Pose2& pose,
+                                                std::vector<Eigen::Vector2d>& points) const {
+  const double min_d = params_.unmapped_min_distance_m;
+  if (min_d <= 0.0 || points.empty()) return 0;
+  const double occupied_m = 0.5 * map_.resolution_m;  // the field is 0 on occupied cells
+  const Eigen::Matrix2d r = pose.rotation();
+  const Eigen::Vector2d origin = pose.translation();
+  auto unmapped = [&](const Eigen::Vector2d& p_base) {
+    const Eigen::Vector2d e = r * p_base + origin;
+    const auto cell = map_.worldToCell(e.x(), e.y());
+    if (!cell) return false;
+    const std::int8_t v = map_.data[map_.index(cell->x, cell->y)];
+    if (v < 0 || v >= free_threshold_) return false;  // unknown or not free space
+    if (distance_m_[map_.index(cell->x, cell->y)] < min_d) return false;
+    // Sphere tracing on the distance field from the robot to the end point: an occupied cell
+    // on the way means the return went through a mapped wall (a contradiction: kept).
+    const double range = p_base.norm();
+    const Eigen::Vector2d u = (e - origin) / std::max(range, 1e-9);
+    double s = 0.0;
+    while (s < range) {
+      const double d = distanceToObstacle(origin + s * u);
+      if (d < occupied_m) return false;
+      s += std::max(d, occupied_m);
+    }
+    return true;
+  };
+  std::vector<Eigen::Vector2d> kept;
+  kept.reserve(points.size());
+  for (const auto& p : points)
+    if (!unmapped(p)) kept.push_back(p);
+  const std::size_t removed = points.size() - kept.size();
+  if (static_cast<double>(removed) >
+      params_.unmapped_max_fraction * static_cast<double>(points.size()))
+    return 0;
+  points.swap(kept);
+  return removed;
 }
 
 Status MonteCarloLocalizer::setInitialPose(const geometry::Pose2& pose,
@@ -446,6 +491,15 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
     const double r = p.norm();
     if (r < params_.range_min_m || r > params_.range_max_m) continue;
     usable.push_back(p);
+  }
+  if (usable.size() < 3) return Status::kTooFewBeams;
+  // Returns from unmapped obstacles, judged at the established estimate (not while the belief is
+  // global or split between hypotheses: there is no established pose to judge them from).
+  std::size_t unmapped_beams = 0;
+  if (!global_ && params_.unmapped_min_distance_m > 0.0) {
+    const PoseEstimate established = estimate();
+    if (established.cluster_weight >= params_.unmapped_min_cluster_weight)
+      unmapped_beams = removeUnmapped(established.pose, usable);
   }
   if (usable.size() < 3) return Status::kTooFewBeams;
   std::vector<Eigen::Vector2d> beams;
@@ -700,6 +754,7 @@ Status MonteCarloLocalizer::update(const std::vector<Eigen::Vector2d>& points, s
   if (last_odom_) odom_at_last_update_ = *last_odom_;
   if (report != nullptr) {
     report->beams_used = beams.size();
+    report->unmapped_beams = unmapped_beams;
     report->ess_before = ess;
     report->exponent = exponent;
     report->evidence_capped = evidence_capped;

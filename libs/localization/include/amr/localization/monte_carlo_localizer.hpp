@@ -4,7 +4,8 @@
 // omnidirectional (Mecanum) motion model, a likelihood-field sensor model from a distance
 // transform computed once per map, a KLD-adaptive particle count, low-variance resampling when
 // the effective sample size drops, and random-particle injection (augmented MCL) to recover from
-// a kidnap, with guards against a confident wrong pick (per-scan evidence cap between
+// a kidnap, returns from unmapped obstacles left out (judged at the established pose), with
+// guards against a confident wrong pick (per-scan evidence cap between
 // hypotheses; during global localization a smoothed likelihood and headings drawn from the
 // first scan). Step API: predict() with each odometry pose, update() with each scan, then read
 // estimate(). See docs/mapping.md "Localization".
@@ -60,6 +61,18 @@ struct LocalizerParams {
   double range_min_m = 0.05;
   int max_beams = 60;        // beams used per update, evenly spaced over the valid ones
   double beam_weight = 0.5;  // (0, 1]
+  // Unmapped obstacles (AMCL's beam skip, decided at the established pose): seen from the
+  // estimate (when its cluster holds at least unmapped_min_cluster_weight of the weight, outside
+  // global localization), an end point in known free space at least unmapped_min_distance_m
+  // from every mapped obstacle, with no occupied cell between the robot and it, can only be a
+  // return from something the map does not have (a pallet, a person): such beams are left out
+  // for every particle and from the quality (augmented MCL), so they neither pull the cloud onto
+  // a pose where they would land on a wall nor read as a kidnap. A return through a mapped wall
+  // is kept (a contradiction, not an unmapped object). If more than unmapped_max_fraction of
+  // the usable beams are so classified, all are used (the estimate is probably wrong).
+  double unmapped_min_distance_m = 0.3;      // >= 0; 0 turns it off
+  double unmapped_max_fraction = 0.9;        // [0, 1]
+  double unmapped_min_cluster_weight = 0.5;  // [0, 1]
   // Information cap per scan while the belief is spread (position spread, sqrt of the trace of
   // the x-y covariance, above ess_floor_min_spread_m): when one scan would leave fewer than
   // ess_floor_ratio * N effective particles, its exponent is lowered (bisection) until it leaves
@@ -159,7 +172,8 @@ const char* toString(Status status);
 
 struct UpdateReport {
   std::size_t beams_used = 0;
-  double ess_before = 0.0;       // effective sample size after weighting
+  std::size_t unmapped_beams = 0;  // usable beams left out as returns from unmapped obstacles
+  double ess_before = 0.0;         // effective sample size after weighting
   double exponent = 0.0;         // the beam exponent used (beam_weight, or lower: ess_floor_ratio)
   bool evidence_capped = false;  // a hypothesis was kept at hypothesis_evidence_cap_nats
   bool resampled = false;
@@ -207,6 +221,10 @@ class MonteCarloLocalizer {
 
  private:
   geometry::Pose2 randomFreePose();
+  /// Removes the returns from unmapped obstacles seen from pose (see unmapped_min_distance_m)
+  /// and returns how many; none if they are more than unmapped_max_fraction of points.
+  std::size_t removeUnmapped(const geometry::Pose2& pose,
+                             std::vector<Eigen::Vector2d>& points) const;
   void resample(double injection_ratio);
   void resetQuality();
 
@@ -214,6 +232,7 @@ class MonteCarloLocalizer {
   std::mt19937_64 rng_;
   maps::OccupancyGrid map_;  // geometry only (data kept for free cells)
   bool has_map_ = false;
+  int free_threshold_ = 20;                // setMap()'s
   std::vector<float> distance_m_;          // per cell, clamped
   std::vector<std::uint32_t> free_cells_;  // cell indices
   std::vector<Particle> particles_;
