@@ -7,6 +7,7 @@ controller:
     robot_base_frame: base_footprint
     algorithm: dapf  # or apf, dwa (the baselines)
     rate_hz: 20.0  # the steady rate; fresh points add a cycle (cycle_on_points)
+    max_extrapolation_s: 0.03  # a cloud this much past the newest odometry goes in at once
     cycle_on_points: true
     obstacle_source: points  # or costmap: the lethal cells of /local_costmap/costmap
     robot_description_file: config/robot/scout_mini.urdf  # the footprint (or footprint: [...])

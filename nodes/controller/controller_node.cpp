@@ -116,6 +116,9 @@ std::vector<std::string> ControllerNode::Params::validate() const {
     errors.emplace_back("odom_timeout_s must be > 0");
   if (!std::isfinite(filter_timeout_s) || filter_timeout_s <= 0.0)
     errors.emplace_back("filter_timeout_s must be > 0");
+  if (!std::isfinite(max_extrapolation_s) || max_extrapolation_s < 0.0 ||
+      max_extrapolation_s > filter_timeout_s)
+    errors.emplace_back("max_extrapolation_s must be in [0, filter_timeout_s]");
   addPrefixed(errors, controller.validate(), "");
   addPrefixed(errors, monitor.validate(), "monitor.");
   return errors;
@@ -282,6 +285,10 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
       10.0);
 
   tf_ros::declareCloudFilterParams(r, p.filter_queue_size, p.filter_timeout_s);
+  num(r, "max_extrapolation_s", p.max_extrapolation_s,
+      "a cloud at most this much newer than the newest odom transform is used at once, the "
+      "transform extrapolated at the newest odometry velocity; 0: wait for odometry",
+      "s", 0.0, 0.2);
   declareDiagnosticsPeriod(r, p.diagnostics_period_s);
 }
 
@@ -315,7 +322,8 @@ ControllerNode::ControllerNode(Node& node, const Params& p)
                                   .robot_base_frame = p.robot_base_frame,
                                   .queue_size = static_cast<std::size_t>(p.filter_queue_size),
                                   .timeout_s = p.filter_timeout_s,
-                                  .recent_s = kRecentS},
+                                  .recent_s = kRecentS,
+                                  .max_extrapolation_s = p.max_extrapolation_s},
         [this](const tf_ros::CloudInFrame& in) { onCloud(in); });
   } else {
     costmap_sub_ = node.createSubscription(

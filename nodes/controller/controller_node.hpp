@@ -58,6 +58,9 @@ class ControllerNode {
     std::vector<double> footprint;             // [x0, y0, x1, y1, ...] m; empty: from the URDF
     std::int32_t filter_queue_size = 10;
     double filter_timeout_s = 0.3;
+    // A cloud at most this much newer than the newest odom transform goes in at once, the
+    // transform extrapolated (scan-to-/cmd_vel latency: odometry is not aligned with scans).
+    double max_extrapolation_s = 0.03;
     double diagnostics_period_s = kDefaultDiagnosticsPeriodS;
 
     std::vector<std::string> validate() const;
