@@ -238,7 +238,7 @@ TEST(MonteCarloLocalizer, LeavesOutReturnsFromUnmappedObstacles) {
   std::vector<Eigen::Vector2d> box_only(scan.begin() + static_cast<std::ptrdiff_t>(mapped),
                                         scan.begin() + static_cast<std::ptrdiff_t>(mapped) + 5);
   box_only.insert(box_only.end(), scan.begin(), scan.begin() + 3);
-  EXPECT_EQ(run(p, box_only), 5U);  // 5 of 8: below 0.9
+  EXPECT_EQ(run(p, box_only), 5U);  // 5 of 8: below 0.7
   p.unmapped_max_fraction = 0.6;
   EXPECT_EQ(run(p, box_only), 0U);
   p = LocalizerParams{};

@@ -71,7 +71,7 @@ struct LocalizerParams {
   // is kept (a contradiction, not an unmapped object). If more than unmapped_max_fraction of
   // the usable beams are so classified, all are used (the estimate is probably wrong).
   double unmapped_min_distance_m = 0.3;      // >= 0; 0 turns it off
-  double unmapped_max_fraction = 0.9;        // [0, 1]
+  double unmapped_max_fraction = 0.7;        // [0, 1]
   double unmapped_min_cluster_weight = 0.5;  // [0, 1]
   // Information cap per scan while the belief is spread (position spread, sqrt of the trace of
   // the x-y covariance, above ess_floor_min_spread_m): when one scan would leave fewer than
