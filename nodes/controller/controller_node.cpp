@@ -10,9 +10,6 @@
 
 #include "amr/control/footprint_distance.hpp"
 #include "amr/geometry/conversions.hpp"
-#include "amr/robot_model/footprint.hpp"
-#include "amr/robot_model/robot_model.hpp"
-#include "amr/runtime/config_path.hpp"
 #include "amr/runtime/run_node.hpp"
 #include "amr/runtime/topics.hpp"
 
@@ -33,28 +30,10 @@ void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& 
     out.push_back(prefix + e);
 }
 
-std::vector<Eigen::Vector2d> polygonOf(const std::vector<double>& xy) {
-  std::vector<Eigen::Vector2d> polygon;
-  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
-    polygon.emplace_back(xy[i], xy[i + 1]);
-  return polygon;
-}
-
 // The parameters with the footprint (controller and monitor) from the polygon or the URDF, as
 // amr_costmap does for its inflation.
 ControllerNode::Params withFootprint(ControllerNode::Params p) {
-  std::vector<Eigen::Vector2d> polygon;
-  if (!p.footprint.empty()) {
-    polygon = polygonOf(p.footprint);
-  } else {
-    try {
-      const auto model =
-          robot_model::loadUrdfFile(resolveConfigPath(p.robot_description_file, AMR_SOURCE_DIR));
-      polygon = robot_model::footprintPolygon(model, {.links = p.footprint_links});
-    } catch (const robot_model::RobotModelError& e) {
-      throw ConfigError(std::string("robot_description_file: ") + e.what());
-    }
-  }
+  const auto polygon = tf_ros::loadFootprint(p.footprint_source, AMR_SOURCE_DIR);
   p.controller.common.footprint = polygon;
   p.monitor.footprint = polygon;
   return p;
@@ -103,14 +82,10 @@ std::vector<std::string> ControllerNode::Params::validate() const {
     errors.emplace_back("odom_frame and robot_base_frame must differ");
   if (obstacle_source == ObstacleSource::kPoints && points_topic.empty())
     errors.emplace_back("points_topic must not be empty");
-  if (!footprint.empty()) {
-    if (footprint.size() % 2 != 0)
-      errors.emplace_back("footprint must hold pairs [x0, y0, x1, y1, ...]");
-    else
-      addPrefixed(errors, control::validatePolygon(polygonOf(footprint)), "footprint: ");
-  } else if (robot_description_file.empty()) {
-    errors.emplace_back("robot_description_file is empty and no footprint given");
-  }
+  addPrefixed(errors, tf_ros::footprintSourceErrors(footprint_source), "");
+  if (!footprint_source.footprint.empty() && footprint_source.footprint.size() % 2 == 0)
+    addPrefixed(errors, control::validatePolygon(tf_ros::polygonFromXy(footprint_source.footprint)),
+                "footprint: ");
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0) errors.emplace_back("rate_hz must be > 0");
   if (!std::isfinite(odom_timeout_s) || odom_timeout_s <= 0.0)
     errors.emplace_back("odom_timeout_s must be > 0");
@@ -144,17 +119,7 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
   r.declare("points_topic", p.points_topic,
             {.description = "sensor_msgs/PointCloud2 with float32 x, y, z (scan fusion's "
                             "/scan_points)"});
-  r.declare("robot_description_file", p.robot_description_file,
-            {.description = "URDF whose collision shapes give the footprint; relative paths are "
-                            "tried against the working directory, then the repository"});
-  r.declare("footprint_links", p.footprint_links,
-            {.description = "links whose collision shapes make the footprint; empty: every link"});
-  r.declare("footprint", p.footprint,
-            {.description = "footprint polygon [x0, y0, x1, y1, ...] in robot_base_frame, "
-                            "overrides the URDF; empty: from the URDF",
-             .unit = "m",
-             .min = -50.0,
-             .max = 50.0});
+  tf_ros::declareFootprintParams(r, p.footprint_source);
   auto& c = p.controller;
   r.declareEnum("algorithm", c.algorithm,
                 {{"dapf", control::Algorithm::kDapf},

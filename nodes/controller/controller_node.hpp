@@ -33,6 +33,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
 #include "amr/tf_ros/cloud_intake.hpp"
+#include "amr/tf_ros/footprint_params.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "conversions.hpp"
 
@@ -53,9 +54,7 @@ class ControllerNode {
     ObstacleSource obstacle_source = ObstacleSource::kPoints;
     std::string points_topic = "scan_points";
     // The footprint (controller and monitor): the polygon if given, else the URDF's.
-    std::string robot_description_file = "config/robot/scout_mini.urdf";
-    std::vector<std::string> footprint_links;  // empty: every link's collision shapes
-    std::vector<double> footprint;             // [x0, y0, x1, y1, ...] m; empty: from the URDF
+    tf_ros::FootprintSource footprint_source;  // a polygon, or the URDF's collision shapes
     std::int32_t filter_queue_size = 10;
     double filter_timeout_s = 0.3;
     // A cloud at most this much newer than the newest odom transform goes in at once, the

@@ -9,9 +9,6 @@
 
 #include "amr/costmap/footprint.hpp"
 #include "amr/geometry/conversions.hpp"
-#include "amr/robot_model/footprint.hpp"
-#include "amr/robot_model/robot_model.hpp"
-#include "amr/runtime/config_path.hpp"
 #include "amr/runtime/run_node.hpp"
 #include "amr/runtime/topics.hpp"
 #include "amr/tf_ros/conversions.hpp"
@@ -28,24 +25,6 @@ void addPrefixed(std::vector<std::string>& out, const std::vector<std::string>& 
                  const std::string& prefix) {
   for (const auto& e : errors)
     out.push_back(prefix + e);
-}
-
-std::vector<Eigen::Vector2d> polygonOf(const std::vector<double>& xy) {
-  std::vector<Eigen::Vector2d> polygon;
-  for (std::size_t i = 0; i + 1 < xy.size(); i += 2)
-    polygon.emplace_back(xy[i], xy[i + 1]);
-  return polygon;
-}
-
-std::vector<Eigen::Vector2d> footprintOf(const CostmapNode::Params& p) {
-  if (!p.footprint.empty()) return polygonOf(p.footprint);
-  try {
-    const auto model =
-        robot_model::loadUrdfFile(resolveConfigPath(p.robot_description_file, AMR_SOURCE_DIR));
-    return robot_model::footprintPolygon(model, {.links = p.footprint_links});
-  } catch (const robot_model::RobotModelError& e) {
-    throw ConfigError(std::string("robot_description_file: ") + e.what());
-  }
 }
 
 std::string describe(const costmap::CellBox& b) {
@@ -92,14 +71,11 @@ std::vector<std::string> CostmapNode::Params::validate() const {
   }
   if (inflation_enabled) {
     addPrefixed(errors, inflation_layer.validate(), "inflation_layer.");
-    if (!footprint.empty()) {
-      if (footprint.size() % 2 != 0)
-        errors.emplace_back("footprint must hold pairs [x0, y0, x1, y1, ...]");
-      else
-        addPrefixed(errors, costmap::validateFootprint(polygonOf(footprint)), "footprint: ");
-    } else if (robot_description_file.empty()) {
-      errors.emplace_back("robot_description_file is empty and no footprint given");
-    }
+    addPrefixed(errors, tf_ros::footprintSourceErrors(footprint_source), "");
+    if (!footprint_source.footprint.empty() && footprint_source.footprint.size() % 2 == 0)
+      addPrefixed(errors,
+                  costmap::validateFootprint(tf_ros::polygonFromXy(footprint_source.footprint)),
+                  "footprint: ");
   }
   if (!std::isfinite(filter_timeout_s) || filter_timeout_s <= 0.0)
     errors.emplace_back("filter_timeout_s must be > 0");
@@ -222,17 +198,7 @@ void CostmapNode::declareParams(params::Registry& r, Params& p) {
   in.declare("inflate_around_unknown", ip.inflate_around_unknown,
              {.description = "unknown cells are inflated like lethal ones"});
 
-  r.declare("robot_description_file", p.robot_description_file,
-            {.description = "URDF whose collision shapes give the footprint; relative paths are "
-                            "tried against the working directory, then the repository"});
-  r.declare("footprint_links", p.footprint_links,
-            {.description = "links whose collision shapes make the footprint; empty: every link"});
-  r.declare("footprint", p.footprint,
-            {.description = "footprint polygon [x0, y0, x1, y1, ...] in robot_base_frame, "
-                            "overrides the URDF; empty: from the URDF",
-             .unit = "m",
-             .min = -50.0,
-             .max = 50.0});
+  tf_ros::declareFootprintParams(r, p.footprint_source);
   r.declare("always_send_full_costmap", p.always_send_full_costmap,
             {.description = "publish the whole costmap at every change instead of updates"});
   r.declare("full_costmap_period_s", p.full_costmap_period_s,
@@ -268,8 +234,8 @@ CostmapNode::CostmapNode(Node& node, const Params& p)
       costmap_.addLayer(obstacle_layer_);
     }
     if (p.inflation_enabled) {
-      inflation_layer_ =
-          std::make_shared<costmap::InflationLayer>(p.inflation_layer, footprintOf(p));
+      inflation_layer_ = std::make_shared<costmap::InflationLayer>(
+          p.inflation_layer, tf_ros::loadFootprint(p.footprint_source, AMR_SOURCE_DIR));
       costmap_.addLayer(inflation_layer_);
     }
   } catch (const std::invalid_argument& e) {

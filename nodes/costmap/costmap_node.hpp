@@ -28,6 +28,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/tf/transform_buffer.hpp"
 #include "amr/tf_ros/cloud_intake.hpp"
+#include "amr/tf_ros/footprint_params.hpp"
 #include "amr/tf_ros/transform_listener.hpp"
 #include "conversions.hpp"
 
@@ -54,9 +55,7 @@ class CostmapNode {
     costmap::ObstacleLayerParams obstacle_layer;
     bool inflation_enabled = true;
     costmap::InflationLayerParams inflation_layer;
-    std::string robot_description_file = "config/robot/scout_mini.urdf";
-    std::vector<std::string> footprint_links;  // empty: every link's collision shapes
-    std::vector<double> footprint;             // [x0, y0, x1, y1, ...] m; empty: from the URDF
+    tf_ros::FootprintSource footprint_source;  // a polygon, or the URDF's collision shapes
     bool always_send_full_costmap = false;
     // With updates published since the last whole costmap, the whole costmap again this often:
     // the latched costmap is then at most this old for a subscriber that joins late (the
