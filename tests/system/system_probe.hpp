@@ -20,6 +20,7 @@
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace amr::test::system {
 
@@ -89,13 +90,7 @@ class Probe {
 
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout,
                  const std::function<void()>& each = {}) {
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-      if (each) each();
-      node->spinOnce(10ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil(*node, done, timeout, each);
   }
 
   // Goals are volatile: only a matched planner reader gets one.
