@@ -167,6 +167,8 @@ inline std::uint8_t statusCode(control::ControlStatus s) {
       return C::STUCK;
     case control::ControlStatus::kGoalReached:
       return C::GOAL_REACHED;
+    case control::ControlStatus::kYielding:
+      return C::YIELDING;
   }
   return C::NO_PATH;
 }

@@ -29,6 +29,8 @@ std::string_view toString(ControlStatus status) {
       return "stuck";
     case ControlStatus::kGoalReached:
       return "goal_reached";
+    case ControlStatus::kYielding:
+      return "yielding";
   }
   return "unknown";
 }
@@ -277,7 +279,9 @@ ControlOutput Controller::update(double dt_s) {
   out.twist = smooth.twist;
   out.limited = velocity.limited || smooth.limited;
 
-  out.status = ControlStatus::kFollowing;
+  // Yield hooks (a moving obstacle: wait before its path, or step aside) set this.
+  const bool yielding = false;
+  out.status = yielding ? ControlStatus::kYielding : ControlStatus::kFollowing;
   monitorProgress(context, out);
   return out;
 }
@@ -302,7 +306,9 @@ void Controller::monitorProgress(const ControlContext& context, ControlOutput& o
       track_closing = true;
     }
   }
-  if (out.goal_distance_m < p.goal_exempt_distance_m || xy_reached_ || track_closing) {
+  const bool yielding = out.status == ControlStatus::kYielding;
+  if (out.goal_distance_m < p.goal_exempt_distance_m || xy_reached_ || track_closing ||
+      yielding) {
     sample_count_ = 0;
   } else {
     const double interval = p.window_s / 64.0;
@@ -349,7 +355,9 @@ void Controller::monitorProgress(const ControlContext& context, ControlOutput& o
   }
   out.trap = trap_reason_;
   out.escapes = escapes_;
-  if (escapes_ > p.max_escapes) {
+  if (yielding) {
+    // Waiting on purpose is no trap; the status says why the robot stands.
+  } else if (escapes_ > p.max_escapes) {
     out.status = ControlStatus::kStuck;
   } else if (escape_left_s_ > 0.0) {
     out.status = ControlStatus::kEscaping;

@@ -37,6 +37,7 @@ enum class ControlStatus : std::uint8_t {
   kEscaping,     // a trap was detected, the escape is running
   kStuck,        // escapes did not help (more than max_escapes in a row): ask for a replan
   kGoalReached,  // within the xy and yaw tolerances: zero command
+  kYielding,     // waiting for (or stepping aside from) a moving obstacle: no trap detection
 };
 std::string_view toString(ControlStatus status);
 
