@@ -13,6 +13,7 @@ navigator:
     planning_timeout_s: 5.0  # no path this long: a recovery
     progress_timeout_s: 10.0  # less than min_progress_m in this long: a recovery
     min_progress_m: 0.2
+    max_yield_s: 60.0  # controller YIELDING (a moving obstacle) pauses the watchdog this long
     max_recoveries: 4
     recoveries: [clear_costmap, rotate, back_off, wait]
     history_size: 32

@@ -84,6 +84,7 @@ inline navigation::ControllerProgress fromMsg(const msg::ControllerStatus& m) {
   p.distance_remaining_m = std::isfinite(m.distance_remaining_m) ? m.distance_remaining_m : -1.0;
   p.stuck = m.status == C::STUCK;
   p.escaping = m.status == C::ESCAPING;
+  p.yielding = m.status == C::YIELDING;
   p.goal_reached = m.status == C::GOAL_REACHED;
   return p;
 }

@@ -115,6 +115,9 @@ void NavigatorNode::declareParams(params::Registry& r, Params& p) {
       "moved less than min_progress_m in this long: a recovery", "s", 0.1, 600.0);
   num(r, "min_progress_m", n.min_progress_m, "the progress watchdog's distance (odom)", "m", 0.0,
       10.0);
+  num(r, "max_yield_s", n.max_yield_s,
+      "the controller yielding to a moving obstacle pauses the progress watchdog this long at most",
+      "s", 0.0, 600.0);
   r.declare("max_recoveries", n.max_recoveries,
             {.description = "recoveries per goal (each behaviour at most once); 0: none",
              .min = 0,

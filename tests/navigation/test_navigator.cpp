@@ -442,6 +442,44 @@ TEST_F(NavigatorTest, NoProgressStartsTheFirstRecovery) {
   EXPECT_EQ(states(last), (std::vector<S>{S::kFollowing}));
 }
 
+TEST_F(NavigatorTest, YieldingPausesTheWatchdogUpToMaxYield) {
+  params.max_yield_s = 25.0;
+  make();
+  follow("g1");
+  const double since = now;
+  ControllerProgress yielding;
+  yielding.distance_remaining_m = 5.0;
+  yielding.yielding = true;
+  // Standing still while the controller yields: no recovery before max_yield_s, then the
+  // watchdog's progress_timeout_s runs from the last anchor (within the yield).
+  while (nav->status().state == S::kFollowing && now < since + 60.0) {
+    nav->setControllerProgress(yielding);
+    tick();
+  }
+  EXPECT_NEAR(now - since, params.max_yield_s + params.progress_timeout_s, 2 * kDt + 1e-9);
+  EXPECT_EQ(nav->status().state, S::kPlanning);  // the costmap clear ran, a new plan is asked
+  EXPECT_EQ(nav->status().recoveries, 1U);
+}
+
+TEST_F(NavigatorTest, AYieldEndingRestartsTheWatchdogFromThere) {
+  follow("g1");
+  ControllerProgress progress;
+  progress.distance_remaining_m = 5.0;
+  progress.yielding = true;
+  for (int i = 0; i < 300; ++i) {  // 15 s of yielding (kDt 0.05): longer than the timeout
+    nav->setControllerProgress(progress);
+    tick();
+  }
+  ASSERT_EQ(nav->status().state, S::kFollowing);
+  progress.yielding = false;
+  const double resumed = now;
+  while (nav->status().state == S::kFollowing && now < resumed + 30.0) {
+    nav->setControllerProgress(progress);
+    tick();
+  }
+  EXPECT_NEAR(now - resumed, params.progress_timeout_s, 2 * kDt + 1e-9);
+}
+
 TEST_F(NavigatorTest, ProgressResetsTheWatchdog) {
   follow("g1");
   const double since = now;

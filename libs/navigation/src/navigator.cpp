@@ -99,6 +99,7 @@ std::vector<std::string> NavigatorParams::validate() const {
   if (!positive(planning_timeout_s)) p.emplace_back("planning_timeout_s must be > 0");
   if (!positive(progress_timeout_s)) p.emplace_back("progress_timeout_s must be > 0");
   if (!positive(min_progress_m)) p.emplace_back("min_progress_m must be > 0");
+  if (!(max_yield_s >= 0.0)) p.emplace_back("max_yield_s must be >= 0");
   if (max_recoveries < 0) p.emplace_back("max_recoveries must be >= 0");
   for (std::size_t i = 0; i < recoveries.size(); ++i) {
     if (std::find(recoveries.begin(), recoveries.begin() + static_cast<std::ptrdiff_t>(i),
@@ -316,8 +317,15 @@ void Navigator::step(double now_s, NavigatorOutput& out) {
       } else {
         a.planning_since_s = now_s;
       }
+      const bool yielding = controller_ && controller_->yielding;
+      if (!yielding) {
+        a.yield_since_s = -1.0;
+      } else if (a.yield_since_s < 0.0) {
+        a.yield_since_s = now_s;
+      }
       const double moved_m = (odom_pose_.translation() - a.anchor_pose.translation()).norm();
-      if (moved_m >= params_.min_progress_m) {
+      if (moved_m >= params_.min_progress_m ||
+          (yielding && now_s - a.yield_since_s < params_.max_yield_s)) {
         a.anchor_pose = odom_pose_;
         a.anchor_s = now_s;
       } else if (now_s - a.anchor_s >= params_.progress_timeout_s) {
@@ -352,6 +360,7 @@ void Navigator::startFollowing(double now_s, NavigatorOutput& out) {
   controller_.reset();  // only progress on this path counts
   a.anchor_pose = odom_pose_;
   a.anchor_s = now_s;
+  a.yield_since_s = -1.0;
   a.planning_since_s = now_s;
 }
 

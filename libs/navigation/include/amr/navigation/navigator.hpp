@@ -12,7 +12,8 @@
 //   update() returns what the node must do (plan request, controller on/off, recovery twist,
 //   clear the local costmap) and the statuses to publish, in order.
 // - Watching a goal: timeout -> FAILED; controller stuck, no progress of min_progress_m within
-//   progress_timeout_s, or no path for planning_timeout_s -> the next recovery; recoveries are
+//   progress_timeout_s (paused while the controller yields to a moving obstacle, up to
+//   max_yield_s), or no path for planning_timeout_s -> the next recovery; recoveries are
 //   bounded (max_recoveries, each behaviour once per goal) -> FAILED with the reason.
 
 #include <cstddef>
@@ -87,6 +88,7 @@ struct ControllerProgress {
   double distance_remaining_m = -1.0;  // < 0: unknown
   bool stuck = false;                  // escapes did not help
   bool escaping = false;               // informational: the watchdog keeps running
+  bool yielding = false;  // waits for a moving obstacle on purpose: the watchdog pauses
   bool goal_reached = false;
 };
 
@@ -99,6 +101,9 @@ struct NavigatorParams {
   double planning_timeout_s = 5.0;          // no path this long: a recovery
   double progress_timeout_s = 10.0;         // no progress of min_progress_m this long: recovery
   double min_progress_m = 0.2;
+  // The controller yielding to a moving obstacle pauses the progress watchdog, at most this long
+  // in a row (a robot kept waiting longer gets its recoveries).
+  double max_yield_s = 60.0;
   int max_recoveries = 4;  // per goal; at most one run of each behaviour
   std::vector<RecoveryKind> recoveries{RecoveryKind::kClearCostmap, RecoveryKind::kRotate,
                                        RecoveryKind::kBackOff, RecoveryKind::kWait};
@@ -165,6 +170,7 @@ struct Active {
   double request_s = 0.0;
   std::optional<PlannerFeedback> planner;
   double planning_since_s = 0.0;
+  double yield_since_s = -1.0;  // < 0: the controller is not yielding
   double anchor_s = 0.0;
   geometry::Pose2 anchor_pose;
   std::uint32_t recoveries = 0;
