@@ -133,6 +133,11 @@ void declareWorld(params::Registry& r, simulation::WorldParams& w) {
   body.declare(
       "max_linear_accel_mps2", w.body.max_linear_accel_mps2,
       {.description = "body x/y acceleration limit", .unit = "m/s^2", .min = 0.01, .max = 20.0});
+  body.declare("max_linear_decel_mps2", w.body.max_linear_decel_mps2,
+               {.description = "body x/y braking limit (slower, not reversing)",
+                .unit = "m/s^2",
+                .min = 0.01,
+                .max = 20.0});
   body.declare(
       "max_angular_accel_radps2", w.body.max_angular_accel_radps2,
       {.description = "yaw acceleration limit", .unit = "rad/s^2", .min = 0.01, .max = 50.0});

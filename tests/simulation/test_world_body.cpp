@@ -44,6 +44,36 @@ TEST(WorldBody, FollowsTheCommandWithinAccelerationAndVelocityLimits) {
   EXPECT_EQ(world.timeNs(), 2'000'000'000);
 }
 
+TEST(WorldBody, BrakesAtTheBrakingLimitAndAcceleratesAtTheAccelerationLimit) {
+  WorldParams params;
+  params.body.max_linear_accel_mps2 = 1.0;
+  params.body.max_linear_decel_mps2 = 2.0;
+  World world(params, scoutMini(), labMap(), corridorScenario({2.0, 0.0, 0.0}));
+  for (int i = 0; i < 100; ++i) {  // 1 s at 1 m/s^2: 0.5 m/s after 0.5 s
+    world.setCommand({0.5, 0.0, 0.0});
+    world.step(0.01);
+  }
+  ASSERT_NEAR(world.truth().twist_body.vx, 0.5, 1e-12);
+  // A zero command: 2 m/s^2 brings 0.5 m/s to rest in 0.25 s.
+  int steps_to_rest = 0;
+  double previous_vx = 0.5;
+  while (world.truth().twist_body.vx > 0.0 && steps_to_rest < 100) {
+    world.setCommand({0.0, 0.0, 0.0});
+    world.step(0.01);
+    const double vx = world.truth().twist_body.vx;
+    EXPECT_GE(vx, previous_vx - 2.0 * 0.01 - 1e-12);
+    previous_vx = vx;
+    ++steps_to_rest;
+  }
+  EXPECT_EQ(steps_to_rest, 25);
+  // Reversing is no braking: from rest to -0.3 m/s at the acceleration limit (0.3 s).
+  for (int i = 0; i < 10; ++i) {
+    world.setCommand({-0.3, 0.0, 0.0});
+    world.step(0.01);
+  }
+  EXPECT_NEAR(world.truth().twist_body.vx, -0.1, 1e-9);
+}
+
 TEST(WorldBody, DrivingIntoAWallRaisesOneCollisionAndStops) {
   // East end wall at x = 28; the footprint front is at x + length / 2.
   World world(WorldParams{}, scoutMini(), labMap(), corridorScenario({26.5, 0.0, 0.0}));
@@ -141,8 +171,9 @@ TEST(WorldBody, CommandTimeoutStopsTheRobotOnce) {
   EXPECT_EQ(timeouts[0].stamp_ns, 200'000'000);  // exactly cmd_timeout after the command
   const RobotTruth truth = world.truth();
   EXPECT_EQ(truth.twist_body, geometry::Twist2{});
-  // Accelerated for 0.2 s (to 0.2 m/s), then braked at 1 m/s^2: 0.02 + 0.02 m.
-  EXPECT_NEAR(truth.pose.x, 2.04, 1e-3);
+  // Accelerated for 0.2 s (to 0.2 m/s), then braked at 2 m/s^2 (max_linear_decel_mps2):
+  // 0.02 + 0.01 m.
+  EXPECT_NEAR(truth.pose.x, 2.03, 1e-3);
   // A new command restarts the base and arms the timeout again.
   world.setCommand({0.5, 0.0, 0.0});
   world.step(0.1);

@@ -37,10 +37,9 @@ constexpr double kRate = 2.0;  // as test_system_navigation: the graph keeps x2 
 // Ground truth below these counts as stopped (the simulator's noise-free twist).
 constexpr double kStoppedMps = 0.02;
 constexpr double kStoppedRadps = 0.05;
-// The simulator's braking limit (amr::simulation body max_linear_accel_mps2, demo.yaml keeps the
-// default): from 0.5 m/s the base alone needs 0.5 s to stop, so "stops within 0.5 s" is bounded
-// on /cmd_vel (the stack's part) and the ground truth gets the braking time on top.
-constexpr double kBrakeMps2 = 1.0;
+// The simulator's braking limit (amr::simulation body max_linear_decel_mps2, sim.yaml keeps the
+// default): from 0.5 m/s the base needs 0.25 s of the 0.5 s to stop.
+constexpr double kBrakeMps2 = 2.0;
 
 struct NavSample {
   std::string goal_id;
@@ -249,7 +248,7 @@ TEST(SystemGoals, CorridorStaticRejectPreemptCtrlCThenFarEnd) {
 
   // 3. Ctrl-C while the robot drives at cruise speed (controller.yaml: 0.5 m/s): exit 130,
   // CANCELED, /cmd_vel zero within 0.5 s of sim time (and nothing else after it), the ground
-  // truth stopped within 0.5 s plus the base's braking time from the speed it had.
+  // truth at rest within 0.5 s of sim time (the base's braking included).
   {
     auto c = run.goal({"27", "0", "3.14159", "--wait", "--timeout", "100"});
     ASSERT_TRUE(run.probe.spinUntil([&] { return run.truthSpeed() > 0.4; }, 40s))
@@ -299,7 +298,7 @@ TEST(SystemGoals, CorridorStaticRejectPreemptCtrlCThenFarEnd) {
         "takes %.2f s)\n",
         speed_before_mps, zero_sim_s, stop_sim_s, stop_wall_s, kRate, braking_s);
     EXPECT_LE(zero_sim_s, 0.5);
-    EXPECT_LE(stop_sim_s, 0.5 + braking_s);
+    EXPECT_LE(stop_sim_s, 0.5);
   }
 
   // 4. The far end.

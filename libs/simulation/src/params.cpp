@@ -104,6 +104,7 @@ std::vector<std::string> OdometryParams::validate() const {
 std::vector<std::string> BodyParams::validate() const {
   Checker c("");
   c.positive(max_linear_accel_mps2, "max_linear_accel_mps2", 100.0);
+  c.positive(max_linear_decel_mps2, "max_linear_decel_mps2", 100.0);
   c.positive(max_angular_accel_radps2, "max_angular_accel_radps2", 100.0);
   c.positive(cmd_timeout_s, "cmd_timeout_s", 60.0);
   c.merge(limits.validate(), "limits");

@@ -487,7 +487,16 @@ struct World::Impl {
     Twist2 desired;
     if (has_command && !timed_out)
       desired = kinematics::limitTwist(command, limits, kinematics).twist;
-    Twist2 next_twist = kinematics::limitAcceleration(twist, desired, limits, h).twist;
+    // Braking (slower on x and y, no reversal) uses the braking limit.
+    const auto slows = [](double now, double wanted) {
+      return now * wanted >= 0.0 && std::abs(wanted) <= std::abs(now);
+    };
+    kinematics::VelocityLimits step_limits = limits;
+    if (slows(twist.vx, desired.vx) && slows(twist.vy, desired.vy)) {
+      step_limits.max_accel_x_mps2 = params.body.max_linear_decel_mps2;
+      step_limits.max_accel_y_mps2 = params.body.max_linear_decel_mps2;
+    }
+    Twist2 next_twist = kinematics::limitAcceleration(twist, desired, step_limits, h).twist;
     time_ns = to_ns;
     updateObstacles();
 
