@@ -20,6 +20,7 @@
 #include "amr/runtime/topics.hpp"
 #include "costmap_probe.hpp"
 #include "process.hpp"
+#include "spin.hpp"
 
 namespace amr::test::planner {
 
@@ -136,17 +137,9 @@ class Probe {
 
   bool spinUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout,
                  const std::function<void()>& each = {}) {
-    const auto end = Clock::now() + timeout;
-    while (Clock::now() < end) {
-      if (each) each();
-      node->spinOnce(10ms);
-      if (done()) return true;
-    }
-    return done();
+    return amr::test::spinUntil(*node, done, timeout, each);
   }
-  void spinFor(std::chrono::milliseconds d) {
-    spinUntil([] { return false; }, d);
-  }
+  void spinFor(std::chrono::milliseconds d) { amr::test::spinFor(*node, d); }
 
   void sendGoalPose(double x, double y, double yaw, const std::string& frame = "map") {
     frame_ = frame;
