@@ -5,6 +5,7 @@
 // the stop. /proc through libs/report (amr_report).
 #pragma once
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -74,5 +75,26 @@ class ParticipantWatch {
   dds::GraphObserver graph_;
   std::vector<std::string> own_;
 };
+
+// Stops `graph` (anything with stop(sig, timeout) -> ExitReports, e.g. SimGraph) with SIGINT and
+// checks the clean exit: every node exits 0 within `timeout`, no process or child is left, and no
+// participant of theirs stays in discovery (`participants`, made before the graph started).
+// `context` goes into the failure messages (the graph's output). Returns the reports.
+template <typename Graph>
+std::vector<ExitReport> expectCleanStop(
+    Graph& graph, const ParticipantWatch& participants, const std::string& context,
+    std::chrono::milliseconds timeout = std::chrono::seconds(5)) {
+  auto reports = graph.stop(SIGINT, timeout);
+  EXPECT_TRUE(allExitedCleanly(reports)) << describe(reports) << context;
+  for (const auto& r : reports)
+    EXPECT_FALSE(processExists(r.pid)) << r.name;
+  EXPECT_TRUE(childrenOf().empty()) << "a child process is left";
+  const auto left = participants.waitUntilNoneRemote(std::chrono::seconds(1));
+  std::string text;
+  for (const auto& l : left)
+    text += l + "\n";
+  EXPECT_TRUE(left.empty()) << "participants left after the stop:\n" << text;
+  return reports;
+}
 
 }  // namespace amr::test

@@ -161,16 +161,7 @@ class GoalRun {
   void expectCleanExit() {
     const std::size_t nodes = graph_.processes().size();
     EXPECT_GE(participants_.remote().size(), nodes) << "not every node was discovered";
-    const auto reports = graph_.stop(SIGINT, 5s);
-    EXPECT_TRUE(amr::test::allExitedCleanly(reports)) << amr::test::describe(reports) << output();
-    for (const auto& r : reports)
-      EXPECT_FALSE(amr::test::processExists(r.pid)) << r.name;
-    EXPECT_TRUE(amr::test::childrenOf().empty()) << "a child process is left";
-    const auto left = participants_.waitUntilNoneRemote(1s);
-    std::string text;
-    for (const auto& l : left)
-      text += l + "\n";
-    EXPECT_TRUE(left.empty()) << "participants left after the stop:\n" << text;
+    amr::test::expectCleanStop(graph_, participants_, output());
     std::printf("graph: %.1f s of wall time, sim %.1f s\n",
                 std::chrono::duration<double>(Clock::now() - wall_start_).count(),
                 probe.simSeconds());

@@ -145,16 +145,7 @@ TEST(SystemNavigation, CorridorStaticGoalPoseReachedWithoutCollisionThenCleanExi
   EXPECT_GE(seen.size(), nodes);
 
   // Clean exit.
-  const auto reports = graph.stop(SIGINT, 5s);
-  EXPECT_TRUE(amr::test::allExitedCleanly(reports)) << amr::test::describe(reports) << output();
-  for (const auto& r : reports)
-    EXPECT_FALSE(amr::test::processExists(r.pid)) << r.name;
-  EXPECT_TRUE(amr::test::childrenOf().empty()) << "a child process is left";
-  const auto left = participants.waitUntilNoneRemote(1s);
-  std::string left_text;
-  for (const auto& l : left)
-    left_text += l + "\n";
-  EXPECT_TRUE(left.empty()) << "participants left after the stop:\n" << left_text;
+  const auto reports = amr::test::expectCleanStop(graph, participants, output());
   std::printf("stopped: %zu nodes exited; CPU of all children %.1f s\n", reports.size(),
               cpuOfChildren() - cpu_before);
 }
