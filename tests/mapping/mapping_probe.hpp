@@ -23,6 +23,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "amr/tf_ros/conversions.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -32,7 +33,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 inline double yawOf(const msg::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  return tf_ros::yawFromQuaternionMsg(q);
 }
 inline double wrap(double a) {
   return std::remainder(a, 2.0 * std::numbers::pi);

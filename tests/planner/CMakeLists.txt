@@ -3,7 +3,7 @@
 # costmap (own domain).
 amr_add_test(test_planner_node
   SOURCES test_planner_node.cpp
-  DEPS amr::amr_runtime
+  DEPS amr::amr_runtime amr::amr_tf_ros
   TIMEOUT 120)
 target_include_directories(test_planner_node PRIVATE
   ${AMR_SOURCE_DIR}/tests/common ${AMR_SOURCE_DIR}/tests/costmap_node)
@@ -11,7 +11,7 @@ add_dependencies(test_planner_node amr_planner)
 
 amr_add_test(test_planner_sim
   SOURCES test_planner_sim.cpp
-  DEPS amr::amr_runtime
+  DEPS amr::amr_runtime amr::amr_tf_ros
   TIMEOUT 180)
 target_include_directories(test_planner_sim PRIVATE
   ${AMR_SOURCE_DIR}/tests/common ${AMR_SOURCE_DIR}/tests/costmap_node)

@@ -18,6 +18,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "amr/tf_ros/conversions.hpp"
 #include "costmap_probe.hpp"
 #include "process.hpp"
 #include "spin.hpp"
@@ -34,7 +35,7 @@ struct Pose {
 };
 
 inline double yawOf(const msg::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  return tf_ros::yawFromQuaternionMsg(q);
 }
 
 struct Plan {
