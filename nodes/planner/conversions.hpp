@@ -109,12 +109,4 @@ inline void toMsg(const std::vector<planning::PathPose>& path, std::int64_t stam
   dds::borrow(out.poses, poses.data(), poses.size());
 }
 
-/// Length of a polyline of path poses.
-inline double lengthOf(const std::vector<planning::PathPose>& path) {
-  double length = 0.0;
-  for (std::size_t i = 1; i < path.size(); ++i)
-    length += std::hypot(path[i].x_m - path[i - 1].x_m, path[i].y_m - path[i - 1].y_m);
-  return length;
-}
-
 }  // namespace amr::planner_node

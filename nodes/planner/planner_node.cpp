@@ -307,7 +307,7 @@ void PlannerNode::tick() {
   if (r.new_path) {
     publishPath(r.poses);
     status_.cost = r.cost;
-    status_.length_m = lengthOf(r.poses);
+    status_.length_m = planning::pathLength(r.poses);
   }
   std::uint8_t code = C::OK;
   switch (r.status) {

@@ -124,4 +124,13 @@ TEST(Smoothing, NeverEntersBlockedOrCostlierCellsOnRandomGrids) {
   EXPECT_GT(shortened, 50);
 }
 
+TEST(Smoothing, PathLengthIsThePolylineLength) {
+  EXPECT_EQ(pl::pathLength({}), 0.0);
+  const std::vector<pl::PathPose> one{{1.0, 2.0, 0.0}};
+  EXPECT_EQ(pl::pathLength(one), 0.0);
+  // A 3-4-5 leg then 1 m back along x: 5 + 1.
+  const std::vector<pl::PathPose> path{{0.0, 0.0, 0.0}, {3.0, 4.0, 0.0}, {2.0, 4.0, 0.0}};
+  EXPECT_NEAR(pl::pathLength(path), 6.0, 1e-12);
+}
+
 }  // namespace

@@ -110,4 +110,11 @@ std::vector<PathPose> smoothPath(const GridGraph& graph, std::span<const grid::C
   return samplePath(graph.costmap(), anchors);
 }
 
+double pathLength(std::span<const PathPose> path) {
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i)
+    length += std::hypot(path[i].x_m - path[i - 1].x_m, path[i].y_m - path[i - 1].y_m);
+  return length;
+}
+
 }  // namespace amr::planning

@@ -24,6 +24,9 @@ struct PathPose {
   double yaw_rad = 0.0;  // direction of travel
 };
 
+/// Length of the polyline through the poses, m (0 for fewer than two).
+double pathLength(std::span<const PathPose> path);
+
 /// Whether the segment between the centres of a and b (both in the grid) touches only
 /// enterable cells with effective cost <= max_cost (unknown counts as 0 when enterable).
 bool lineOfSight(const GridGraph& graph, const grid::Cell& a, const grid::Cell& b,
