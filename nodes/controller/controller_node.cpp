@@ -341,6 +341,7 @@ void ControllerNode::onPlan(const msg::Path& m) {
     // The navigator's off switch: an empty /plan stops the controller (docs/control.md).
     have_path_ = false;
     path_.clear();
+    path_frame_.clear();
     controller_->setPath(path_);
     node_.log().info("empty plan: controller off");
     return;
@@ -351,22 +352,39 @@ void ControllerNode::onPlan(const msg::Path& m) {
       return;
     }
   }
+  geometry::Pose2 odom_from_path;
   if (path_in_.frame_id != p_.odom_frame) {
-    // Once, at the latest transform: odom drifts slowly, and a new plan comes often enough.
+    // At the latest transform; each cycle then moves it as that transform changes (the planner
+    // republishes only a changed path, so one may last the whole run: docs/control.md).
     const auto t = buffer_.lookup(p_.odom_frame, path_in_.frame_id, tf::kLatestTime);
     if (!t.ok()) {
       plan_.rejected.note(node_.nowNs(), "no transform from '" + path_in_.frame_id + "' to '" +
                                              p_.odom_frame + "': " + t.error().message);
       return;
     }
-    const geometry::Pose2 T = geometry::toPose2(t.value().transform);
+    odom_from_path = geometry::toPose2(t.value().transform);
     for (auto& q : path_in_.poses)
-      q = T * q;
+      q = odom_from_path * q;
   }
   // Only now: a refused plan leaves the previous one as it was.
   path_.assign(path_in_.poses.begin(), path_in_.poses.end());
+  path_frame_ = path_in_.frame_id != p_.odom_frame ? path_in_.frame_id : std::string();
+  odom_from_path_ = odom_from_path;
   have_path_ = true;
   controller_->setPath(path_);
+}
+
+void ControllerNode::movePathWithFrame() {
+  if (!have_path_ || path_frame_.empty()) return;
+  const auto t = buffer_.lookup(p_.odom_frame, path_frame_, tf::kLatestTime);
+  if (!t.ok()) return;  // the path stays where the last transform put it
+  const geometry::Pose2 T = geometry::toPose2(t.value().transform);
+  const geometry::Pose2 correction = T * odom_from_path_.inverse();
+  if (correction.isApprox(geometry::Pose2{}, 1e-6)) return;
+  for (auto& q : path_)
+    q = correction * q;
+  controller_->transformPath(correction);
+  odom_from_path_ = T;
 }
 
 void ControllerNode::onCloud(const tf_ros::CloudInFrame& in) {
@@ -536,6 +554,7 @@ void ControllerNode::cycle() {
     if (!have_path_) ++zero_no_path_;
     if (have_path_ && !odom_fresh) ++zero_stale_odom_;
   }
+  movePathWithFrame();
   if (drive) {
     if (!same_time) last_ = controller_->update(dt_s);
   } else {

@@ -90,6 +90,7 @@ class ControllerNode {
   void onTimeJump();
   void tick();
   void cycle();
+  void movePathWithFrame();
   void reportInput(DiagnosticStatusBuilder& s, Input& in, const char* what);
   void reportLoop(DiagnosticStatusBuilder& s);
 
@@ -102,6 +103,10 @@ class ControllerNode {
 
   PathInput path_in_;                  // reused
   std::vector<geometry::Pose2> path_;  // in odom
+  // The plan's own frame (empty: it came in odom) and the odom <- that frame it is in odom with:
+  // each cycle moves path_ as that transform changes (movePathWithFrame).
+  std::string path_frame_;
+  geometry::Pose2 odom_from_path_;
   bool have_path_ = false;
   std::vector<Eigen::Vector2d> points_odom_;
   std::int64_t points_stamp_ns_ = 0;

@@ -65,6 +65,39 @@ TEST(LocalGoal, TurnsTheCorner) {
   EXPECT_NEAR(g.path_yaw_rad, M_PI / 2, 1e-9);
 }
 
+TEST(LocalGoal, MovesWithTheMapToOdomCorrectionAndKeepsItsPlace) {
+  // The path came into odom with one map -> odom; a newer one moves it by `correction`.
+  LocalGoalTracker tracker;
+  tracker.setPath(polyline({{0, 0}, {10, 0}}, 0.05));
+  tracker.update({4.0, 0.0}, 1.5);
+  ASSERT_NEAR(tracker.current().arc_m, 5.5, 1e-9);
+  const Pose2 correction{0.1, 0.2, 0.05};
+  tracker.transform(correction);
+  const Eigen::Vector2d moved = correction.transformPoint({5.5, 0.0});
+  EXPECT_NEAR(tracker.current().position_m.x(), moved.x(), 1e-12);
+  EXPECT_NEAR(tracker.current().position_m.y(), moved.y(), 1e-12);
+  EXPECT_NEAR(tracker.current().arc_m, 5.5, 1e-12);
+  EXPECT_NEAR(tracker.current().path_yaw_rad, 0.05, 1e-12);
+  EXPECT_NEAR(tracker.finalPose().x, correction.transformPoint({10.0, 0.0}).x(), 1e-12);
+  EXPECT_NEAR(tracker.finalPose().yaw, 0.05, 1e-12);
+  EXPECT_NEAR(tracker.length(), 10.0, 1e-9);
+  // The robot 2 m on along the moved path: the local goal goes on from its place.
+  const LocalGoal& g = tracker.update(correction.transformPoint({6.0, 0.0}), 1.5);
+  EXPECT_NEAR(g.arc_m, 7.5, 1e-9);
+  const Eigen::Vector2d expected = correction.transformPoint({7.5, 0.0});
+  EXPECT_NEAR(g.position_m.x(), expected.x(), 1e-9);
+  EXPECT_NEAR(g.position_m.y(), expected.y(), 1e-9);
+
+  // The same moved path given anew (setPath) would search from its start, 6 m behind the robot
+  // (beyond the 2 radii the search reaches), and hold there: why a correction is not a new path.
+  std::vector<Pose2> path = polyline({{0, 0}, {10, 0}}, 0.05);
+  for (Pose2& q : path)
+    q = correction * q;
+  LocalGoalTracker fresh;
+  fresh.setPath(path);
+  EXPECT_NEAR(fresh.update(correction.transformPoint({6.0, 0.0}), 1.5).arc_m, 0.0, 1e-12);
+}
+
 TEST(LocalGoal, MovesMonotonicallyAsTheRobotAdvances) {
   // A wiggly path; the robot advances along it with lateral noise, sometimes stepping back:
   // the arc length of the local goal never decreases, and it reaches the end.

@@ -329,11 +329,9 @@ TEST(NavigationSim, CorridorStaticReachesTheGoalWithoutCollisionIn20Of20Seeds) {
   }
 }
 
-// DISABLED_: 0/20 on 2026-12-17 (docs/control.md, Closed-loop acceptance): the localizer loses
-// track at the unmapped blocks (2.5..18.5 m), the robot stops in the gap. With map -> odom from
-// the truth (AMR_NAV_TRUE_MAP_ODOM=1) seeds 1 and 2 pass. Run with
-// --gtest_also_run_disabled_tests.
-TEST(NavigationSim, DISABLED_NarrowPassagePassesIn20Of20Seeds) {
+// 20/20 since the localizer leaves out the unmapped blocks' returns and the path follows map ->
+// odom (docs/control.md, Closed-loop acceptance); about 20 s of CPU.
+TEST(NavigationSim, NarrowPassagePassesIn20Of20Seeds) {
   const auto runs = runAll(amr::harness::shippedScenario("narrow_passage"),
                            amr::harness::shippedNavigationConfig(), "narrow_passage, DAPF");
   SKIP_BOUNDS_IF_SEEDS_OVERRIDDEN();

@@ -123,6 +123,10 @@ void Controller::setPath(std::span<const Pose2> path) {
   trap_reason_ = TrapReason::kNone;
 }
 
+void Controller::transformPath(const Pose2& correction) {
+  local_goal_.transform(correction);
+}
+
 void Controller::setObstacles(std::span<const Eigen::Vector2d> points_odom) {
   if (points_.size() < points_odom.size()) points_.resize(points_odom.size());
   std::copy(points_odom.begin(), points_odom.end(), points_.begin());

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "amr/geometry/angles.hpp"
+
 namespace amr::control {
 namespace {
 
@@ -51,6 +53,14 @@ void LocalGoalTracker::setPath(std::span<const geometry::Pose2> path) {
     const Eigen::Vector2d d = points_[1] - points_[0];
     goal_.path_yaw_rad = std::atan2(d.y(), d.x());
   }
+}
+
+void LocalGoalTracker::transform(const geometry::Pose2& correction) {
+  for (Eigen::Vector2d& p : points_)
+    p = correction.transformPoint(p);
+  final_ = correction * final_;
+  goal_.position_m = correction.transformPoint(goal_.position_m);
+  goal_.path_yaw_rad = geometry::normalizeAngle(goal_.path_yaw_rad + correction.yaw);
 }
 
 bool LocalGoalTracker::enterAhead(const Eigen::Vector2d& robot_m, double radius_m,

@@ -326,6 +326,7 @@ class NavigationStack::Impl : public Stage {
   std::vector<std::uint8_t> box_;
   std::vector<std::uint8_t> box_translated_;
   std::vector<Pose2> path_odom_;
+  Pose2 path_odom_from_map_;  // the odom <- map path_odom_ was put into odom with
   std::vector<Vec2> points_odom_;
   std::vector<Vec2> points_body_;
   std::int64_t points_stamp_ns_ = 0;
@@ -562,6 +563,7 @@ void NavigationStack::Impl::planTick(Harness& h) {
   path_odom_.clear();
   for (const auto& q : r.poses)
     path_odom_.push_back(T * Pose2{q.x_m, q.y_m, q.yaw_rad});
+  path_odom_from_map_ = T;
   have_path_ = !path_odom_.empty();
   controller_->setPath(path_odom_);
   if (config_.trace) {
@@ -583,6 +585,20 @@ void NavigationStack::Impl::controlTick(Harness& h) {
   const bool odom_fresh =
       ekf.started() && 1e-9 * static_cast<double>(now - ekf.timeNs()) <= config_.odom_timeout_s;
   const Pose2 pose = odom_fresh ? ekf.pose() : Pose2{};
+  if (have_path_) {
+    // amr_controller: the path moves with map -> odom (the planner keeps an unchanged path).
+    const auto t = h.tf().lookup("odom", "map", tf::kLatestTime);
+    if (t.ok()) {
+      const Pose2 T = pose2(*t);
+      const Pose2 correction = T * path_odom_from_map_.inverse();
+      if (!correction.isApprox(Pose2{}, 1e-6)) {
+        for (Pose2& q : path_odom_)
+          q = correction * q;
+        controller_->transformPath(correction);
+        path_odom_from_map_ = T;
+      }
+    }
+  }
   if (have_path_ && odom_fresh) {
     controller_->setState(pose, ekf.twist());
     last_control_ = controller_->update(dt_s);

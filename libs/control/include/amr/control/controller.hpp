@@ -180,6 +180,10 @@ class Controller {
   /// The global path in odom (the node transforms /plan). A new path resets the local goal, the
   /// goal latch and the progress monitor; an empty one stops the robot (kNoPath).
   void setPath(std::span<const Pose2> path);
+  /// Moves the current path by `correction` (odom to odom) and keeps the local goal's place,
+  /// the goal latch and the progress monitor: the node put the path into odom with the map ->
+  /// odom of its arrival, and moves it as map -> odom changes (docs/control.md).
+  void transformPath(const Pose2& correction);
   /// Obstacle points in odom (from /scan_points or the local costmap's lethal cells). Copied
   /// into a buffer that only grows.
   void setObstacles(std::span<const Eigen::Vector2d> points_odom);

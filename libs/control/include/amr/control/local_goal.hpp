@@ -31,6 +31,10 @@ class LocalGoalTracker {
   /// ahead (within 2 radii of arc) enters the circle (the robot got ahead of it); if none does
   /// (the robot was pushed off the path) it stays, so the robot is drawn back to it.
   const LocalGoal& update(const Eigen::Vector2d& robot_m, double radius_m);
+  /// Moves the whole path by `correction` (odom to odom: a new map -> odom moves the path it
+  /// was put into odom with). A rigid motion keeps the arc lengths, so the local goal keeps
+  /// its place along the path.
+  void transform(const geometry::Pose2& correction);
 
   const LocalGoal& current() const { return goal_; }
   bool empty() const { return points_.empty(); }
