@@ -16,6 +16,7 @@
 //    not;
 //  - cycle_on_points: at rate_hz 1 every cloud still makes a cycle (its stamp in the status);
 //  - bad parameters (unknown key, algorithm:=foo): exit code 2;
+//  - map -> odom changed while the plan stays: the path moves with it (local goal, then robot);
 //  - controller/enable (the navigator's switch; the tests above never send one: /plan alone
 //    decides): enabled=false sends one zero and then nothing on /cmd_vel while controller/status
 //    goes on ("disabled"), whatever /plan brings; enabled=true drives again; a new goal_id
@@ -144,13 +145,14 @@ class Rig {
            cmd_sub_->publisherCount() > 0 && status_sub_->publisherCount() > 0;
   }
 
-  void sendStaticTf() {
+  // `map_to_odom_dy`: map -> odom moved sideways by this (a localizer's correction).
+  void sendStaticTf(double map_to_odom_dy = 0.0) {
     std::array<amr::msg::TransformStamped, 2> t{};
     t[0].header.stamp = node->now();
     amr::dds::borrow(t[0].header.frame_id, map_);
     amr::dds::borrow(t[0].child_frame_id, odom_);
     t[0].transform.translation.x = kMapToOdomX;
-    t[0].transform.translation.y = kMapToOdomY;
+    t[0].transform.translation.y = kMapToOdomY + map_to_odom_dy;
     t[0].transform.rotation.w = 1.0;
     t[1].header.stamp = node->now();
     amr::dds::borrow(t[1].header.frame_id, odom_);
@@ -465,6 +467,31 @@ void startFollowing(Rig& rig, ChildProcess& node, bool costmap = false) {
   ASSERT_TRUE(rig.runUntil([&] { return rig.cmd.linear.x > 0.3; }, 5s))
       << "vx " << rig.cmd.linear.x << " status " << rig.status.status_name << "\n"
       << node.output();
+}
+
+// The plan comes in map and goes into odom at the map -> odom of its arrival; when map -> odom
+// changes (the localizer corrects it) and no new plan comes (the planner publishes only a
+// changed path), the node moves the path with it: the local goal and then the robot go to where
+// the plan now lies in odom, and the controller goes on following (no restart from the path's
+// start).
+TEST(ControllerNode, ThePlanMovesWithANewMapToOdom) {
+  Rig rig;
+  ChildProcess node(bin("amr_controller"), {"--name", "controller", "--params-file",
+                                            source("config/params/controller.yaml")});
+  startFollowing(rig, node);
+  rig.runFor(300ms);
+  EXPECT_NEAR(rig.status.local_goal_y, 0.0, 0.02);
+  // map -> odom 0.3 m further along y: the plan (y 0.2 in map) is at y -0.3 in odom now.
+  rig.sendStaticTf(0.3);
+  ASSERT_TRUE(rig.runUntil([&] { return std::abs(rig.status.local_goal_y + 0.3) < 0.02; }, 3s))
+      << "local goal y " << rig.status.local_goal_y << "\n"
+      << node.output();
+  EXPECT_EQ(rig.status.status, C::FOLLOWING) << rig.status.status_name;
+  EXPECT_GT(rig.status.local_goal_x, rig.x + 1.0) << "ahead of the robot, not the path's start";
+  // The robot closes in on the moved path (the local goal 1.5 m ahead draws it over slowly).
+  ASSERT_TRUE(rig.runUntil([&] { return rig.y < -0.15; }, 5s)) << "robot y " << rig.y;
+  EXPECT_GT(rig.cmd.linear.x, 0.1);
+  ASSERT_FALSE(node.wait(0ms).has_value()) << node.output();
 }
 
 // A point carried 0.8 m in front of the URDF's footprint (front edge 0.371 m): out of reach of
