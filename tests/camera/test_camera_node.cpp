@@ -18,6 +18,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
+#include "diagnostics.hpp"
 #include "fixture.hpp"
 #include "process.hpp"
 #include "spin.hpp"
@@ -136,12 +137,7 @@ struct InfoCopy {
   std::array<double, 12> p{};
 };
 
-struct StatusCopy {
-  std::uint8_t level = 0;
-  std::string name;
-  std::string message;
-  std::map<std::string, std::string> values;
-};
+using StatusCopy = amr::test::DiagnosticCopy;
 
 // Subscribes to everything amr_camera publishes and keeps copies.
 class Listener {
@@ -191,15 +187,9 @@ class Listener {
     diag_sub_ = node_->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& m, const amr::dds::SampleInfo&) {
-          for (const auto& s : amr::dds::view(m.status)) {
-            StatusCopy c;
-            c.level = s.level;
-            c.name = amr::dds::view(s.name);
-            c.message = amr::dds::view(s.message);
-            for (const auto& kv : amr::dds::view(s.values))
-              c.values[std::string(amr::dds::view(kv.key))] = amr::dds::view(kv.value);
+          amr::test::forEachStatus(m, "", [this](const std::string&, StatusCopy c) {
             statuses.push_back(std::move(c));
-          }
+          });
         });
   }
 

@@ -2,7 +2,9 @@
 // each test process its own DDS domain so parallel tests never see each other's traffic.
 #pragma once
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,9 +26,24 @@ inline std::string sourceDir() {
   return AMR_SOURCE_DIR;
 }
 
-// A domain id unique to this test process, exported as ROS_DOMAIN_ID for children too.
+// A domain id unique to this test process, exported as ROS_DOMAIN_ID for children too. The pid
+// alone collides (two of ctest -j's processes share pid % 230 now and then, and then one test sees
+// the other's /cmd_vel), so the id is claimed with a lock file held until the process ends;
+// starting from pid % 230 keeps the search short.
 inline uint32_t useOwnDomain() {
-  const uint32_t id = 1 + static_cast<uint32_t>(::getpid()) % 230;
+  static const uint32_t id = [] {
+    constexpr uint32_t kDomains = 230;  // 1..230: Cyclone's port mapping allows up to 232
+    const uint32_t start = static_cast<uint32_t>(::getpid()) % kDomains;
+    for (uint32_t k = 0; k < kDomains; ++k) {
+      const uint32_t candidate = 1 + (start + k) % kDomains;
+      const std::string path = "/tmp/amr_test_domain_" + std::to_string(candidate) + ".lock";
+      const int fd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return candidate;  // fd stays open: the claim
+      ::close(fd);
+    }
+    return 1 + start;  // every lock taken (or /tmp unwritable): the pid's, as before
+  }();
   ::setenv("ROS_DOMAIN_ID", std::to_string(id).c_str(), 1);
   ::unsetenv("CYCLONEDDS_URI");  // the runtime's loopback configuration
   return id;

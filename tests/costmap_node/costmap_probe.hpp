@@ -18,6 +18,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -26,15 +27,7 @@ namespace amr::test::costmap {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-struct Status {
-  std::uint8_t level = 0;
-  std::string message;
-  std::map<std::string, std::string> values;
-  long long counter(const std::string& key) const {
-    const auto it = values.find(key);
-    return it == values.end() ? -1 : std::stoll(it->second);
-  }
-};
+using Status = amr::test::DiagnosticCopy;
 
 struct Update {
   std::string frame;
@@ -121,17 +114,9 @@ class Probe {
         [this](const msg::OccupancyGrid& m, const dds::SampleInfo&) { local.full(m); });
     diag_sub_ = node->createSubscription(
         topics::kDiagnostics, [this](const msg::DiagnosticArray& a, const dds::SampleInfo&) {
-          const std::string prefix = node_name_ + ": ";
-          for (const auto& st : dds::view(a.status)) {
-            const std::string name(dds::view(st.name));
-            if (name.rfind(prefix, 0) != 0) continue;
-            Status s;
-            s.level = st.level;
-            s.message = std::string(dds::view(st.message));
-            for (const auto& kv : dds::view(st.values))
-              s.values[std::string(dds::view(kv.key))] = std::string(dds::view(kv.value));
-            statuses[name.substr(prefix.size())] = s;
-          }
+          forEachStatus(a, node_name_ + ": ", [this](const std::string& task, Status s) {
+            statuses[task] = std::move(s);
+          });
         });
   }
 

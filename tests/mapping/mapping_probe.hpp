@@ -24,6 +24,7 @@
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
 #include "amr/tf_ros/conversions.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -114,15 +115,7 @@ struct Room {
   }
 };
 
-struct Status {
-  std::uint8_t level = 0;
-  std::string message;
-  std::map<std::string, std::string> values;
-  long long counter(const std::string& key) const {
-    const auto it = values.find(key);
-    return it == values.end() ? -1 : std::stoll(it->second);
-  }
-};
+using Status = amr::test::DiagnosticCopy;
 
 struct StampedPose {
   std::int64_t stamp_ns = 0;
@@ -171,16 +164,9 @@ class Probe {
     });
     diag_sub_ = node->createSubscription(
         topics::kDiagnostics, [this](const msg::DiagnosticArray& a, const dds::SampleInfo&) {
-          for (const auto& st : dds::view(a.status)) {
-            const std::string name(dds::view(st.name));
-            if (name.rfind("mapping: ", 0) != 0) continue;
-            Status s;
-            s.level = st.level;
-            s.message = std::string(dds::view(st.message));
-            for (const auto& kv : dds::view(st.values))
-              s.values[std::string(dds::view(kv.key))] = std::string(dds::view(kv.value));
-            statuses[name.substr(9)] = s;
-          }
+          forEachStatus(a, "mapping: ", [this](const std::string& task, Status s) {
+            statuses[task] = std::move(s);
+          });
         });
     truth_sub_ = node->createSubscription(
         topics::kSimGroundTruth, [this](const msg::Odometry& m, const dds::SampleInfo&) {

@@ -27,6 +27,7 @@
 #include "amr/io/candump.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -103,14 +104,12 @@ struct Observer {
     diag_sub = node->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          for (const auto& st : amr::dds::view(a.status)) {
-            const std::string status_name(amr::dds::view(st.name));
-            // "<node name>: CAN <interface>" (the node's name is unique per test)
-            if (status_name.find(": CAN ") == std::string::npos) continue;
-            can_diag.clear();
-            for (const auto& kv : amr::dds::view(st.values))
-              can_diag[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-          }
+          // "<node name>: CAN <interface>" (the node's name is unique per test)
+          amr::test::forEachStatus(a, "",
+                                   [this](const std::string& status, amr::test::DiagnosticCopy s) {
+                                     if (status.find(": CAN ") != std::string::npos)
+                                       can_diag = std::move(s.values);
+                                   });
         });
     tf_sub = node->createSubscription(
         amr::topics::kTf, [this](const amr::msg::TFMessage& m, const amr::dds::SampleInfo&) {

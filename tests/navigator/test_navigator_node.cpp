@@ -26,6 +26,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -119,13 +120,13 @@ class Peers {
     diag_sub_ = node->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          for (const auto& st : amr::dds::view(a.status)) {
-            const std::string name(amr::dds::view(st.name));
-            if (name.find("navigator: ") != 0) continue;
-            auto& values = diagnostics[name.substr(11)];
-            for (const auto& kv : amr::dds::view(st.values))
-              values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-          }
+          // Merged: a key of an earlier sample stays until a later one gives it again.
+          amr::test::forEachStatus(
+              a,
+              "navigator: ", [this](const std::string& task, const amr::test::DiagnosticCopy& s) {
+                for (const auto& [key, value] : s.values)
+                  diagnostics[task][key] = value;
+              });
         });
     node->createTimer(std::chrono::duration_cast<amr::Duration>(20ms), [this] { tick(); });
   }

@@ -28,6 +28,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -44,15 +45,7 @@ std::string source(const std::string& rel) {
   return amr::test::sourceDir() + "/" + rel;
 }
 
-struct Status {
-  std::uint8_t level = 0;
-  std::string message;
-  std::map<std::string, std::string> values;
-  long long counter(const std::string& key) const {
-    const auto it = values.find(key);
-    return it == values.end() ? -1 : std::stoll(it->second);
-  }
-};
+using Status = amr::test::DiagnosticCopy;
 
 struct Obstacle {
   std::uint32_t id = 0;
@@ -140,17 +133,10 @@ class Rig {
     diag_sub_ = node->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          const std::string prefix = "obstacle_tracker: ";
-          for (const auto& st : amr::dds::view(a.status)) {
-            const std::string name(amr::dds::view(st.name));
-            if (name.rfind(prefix, 0) != 0) continue;
-            Status s;
-            s.level = st.level;
-            s.message = std::string(amr::dds::view(st.message));
-            for (const auto& kv : amr::dds::view(st.values))
-              s.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-            statuses[name.substr(prefix.size())] = s;
-          }
+          amr::test::forEachStatus(a,
+                                   "obstacle_tracker: ", [this](const std::string& task, Status s) {
+                                     statuses[task] = std::move(s);
+                                   });
         });
   }
 

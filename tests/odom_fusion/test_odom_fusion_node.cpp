@@ -19,6 +19,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -90,14 +91,10 @@ class Probe {
     diag_sub_ = node->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          for (const auto& st : amr::dds::view(a.status)) {
-            const std::string name(amr::dds::view(st.name));
-            if (name.rfind("odom_fusion: ", 0) != 0) continue;
-            auto& values = diagnostics[name.substr(13)];
-            values.clear();
-            for (const auto& kv : amr::dds::view(st.values))
-              values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-          }
+          amr::test::forEachStatus(
+              a, "odom_fusion: ", [this](const std::string& task, amr::test::DiagnosticCopy s) {
+                diagnostics[task] = std::move(s.values);
+              });
         });
     cmd_pub_ = node->createPublisher(amr::topics::kCmdVel);
     imu_pub_ = node->createPublisher(amr::topics::kImu);

@@ -20,6 +20,7 @@
 #include "amr/runtime/topics.hpp"
 #include "amr/tf_ros/conversions.hpp"
 #include "costmap_probe.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -106,17 +107,9 @@ class Probe {
         });
     diag_sub_ = node->createSubscription(
         topics::kDiagnostics, [this](const msg::DiagnosticArray& a, const dds::SampleInfo&) {
-          const std::string prefix = "planner: ";
-          for (const auto& st : dds::view(a.status)) {
-            const std::string name(dds::view(st.name));
-            if (name.rfind(prefix, 0) != 0) continue;
-            Status s;
-            s.level = st.level;
-            s.message = std::string(dds::view(st.message));
-            for (const auto& kv : dds::view(st.values))
-              s.values[std::string(dds::view(kv.key))] = std::string(dds::view(kv.value));
-            statuses[name.substr(prefix.size())] = s;
-          }
+          forEachStatus(a, "planner: ", [this](const std::string& task, Status s) {
+            statuses[task] = std::move(s);
+          });
         });
     truth_sub_ = node->createSubscription(
         topics::kSimGroundTruth, [this](const msg::Odometry& m, const dds::SampleInfo&) {

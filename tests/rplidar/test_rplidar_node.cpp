@@ -20,6 +20,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -57,11 +58,7 @@ struct ScanCopy {
   std::vector<float> intensities;
 };
 
-struct DiagCopy {
-  uint8_t level = 255;
-  std::string message;
-  std::map<std::string, std::string> values;
-};
+using DiagCopy = amr::test::DiagnosticCopy;
 
 // A DDS node in the test: collects scans and the driver's last /diagnostics status.
 class Listener {
@@ -94,16 +91,9 @@ class Listener {
     diag_sub_ = node_->createSubscription<amr::msg::DiagnosticArray>(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          for (const auto& st : amr::dds::view(a.status)) {
-            if (amr::dds::view(st.name).find("rplidar") == std::string_view::npos) continue;
-            DiagCopy d;
-            d.level = st.level;
-            d.message = std::string(amr::dds::view(st.message));
-            for (const auto& kv : amr::dds::view(st.values)) {
-              d.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-            }
-            diags.push_back(std::move(d));
-          }
+          amr::test::forEachStatus(a, "", [this](const std::string& name, DiagCopy d) {
+            if (name.find("rplidar") != std::string::npos) diags.push_back(std::move(d));
+          });
         });
   }
 

@@ -22,6 +22,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/tf_ros/transform_broadcaster.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -40,11 +41,7 @@ std::string source(const std::string& rel) {
 
 using amr::test::spinUntil;
 
-struct Status {
-  std::uint8_t level = 0;
-  std::string message;
-  std::map<std::string, std::string> values;
-};
+using Status = amr::test::DiagnosticCopy;
 
 struct GraphOptions {
   std::vector<std::string> sim_args;
@@ -96,14 +93,8 @@ struct Graph {
     diag_sub = node->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          for (const auto& st : amr::dds::view(a.status)) {
-            Status s;
-            s.level = st.level;
-            s.message = std::string(amr::dds::view(st.message));
-            for (const auto& kv : amr::dds::view(st.values))
-              s.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-            statuses[std::string(amr::dds::view(st.name))] = s;
-          }
+          amr::test::forEachStatus(
+              a, "", [this](const std::string& name, Status s) { statuses[name] = std::move(s); });
         });
     std::vector<std::string> sim_args{
         "--name",        "simulator",

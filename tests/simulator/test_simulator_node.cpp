@@ -15,6 +15,7 @@
 #include "amr/dds/sequence.hpp"
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -214,29 +215,16 @@ TEST(SimulatorNode, DrivingIntoAWallGivesTheGoalThenOneCollision) {
 
 // The simulator's own /diagnostics status, by key.
 struct SimDiagnostics {
-  struct Status {
-    std::uint8_t level = 255;
-    std::string message;
-    std::string hardware_id;
-    std::map<std::string, std::string> values;
-  };
+  using Status = amr::test::DiagnosticCopy;
   std::vector<Status> received;
   std::shared_ptr<amr::dds::Subscription<amr::msg::DiagnosticArray>> sub;
   explicit SimDiagnostics(amr::Node& node) {
     sub = node.createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          for (const auto& st : amr::dds::view(a.status)) {
-            // "<node name>: <task>", as diagnostic_updater names statuses.
-            if (amr::dds::view(st.name) != "simulator: simulation") continue;
-            Status c;
-            c.level = st.level;
-            c.message = std::string(amr::dds::view(st.message));
-            c.hardware_id = std::string(amr::dds::view(st.hardware_id));
-            for (const auto& kv : amr::dds::view(st.values))
-              c.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-            received.push_back(std::move(c));
-          }
+          amr::test::forEachStatus(a, "simulator: ", [this](const std::string& task, Status c) {
+            if (task == "simulation") received.push_back(std::move(c));
+          });
         });
   }
   std::string latest(const std::string& key) const {
