@@ -82,7 +82,9 @@ struct ProgressParams {
   // Trapped: over window_s the robot moved less than min_progress_m (net displacement);
   // TrapReason::kOscillation when it travelled more than oscillation_travel_m meanwhile.
   double window_s = 4.0;
-  double min_progress_m = 0.15;
+  // 0.10 m: 40 % of the 0.06 m/s crawl through a tight gap (max speed x min_speed_factor x the
+  // monitor's slow_factor); 0.15 m took 62 % of it and stopped narrow_passage's crawl as a trap.
+  double min_progress_m = 0.10;
   double oscillation_travel_m = 0.4;
   double escape_duration_s = 3.0;  // the escape terms stay on this long after a detection
   int max_escapes = 3;             // more in a row: kStuck
