@@ -16,6 +16,10 @@ controller:
     max_speed_mps: 0.5
     xy_goal_tolerance_m: 0.10
     yaw_goal_tolerance_rad: 0.15
+    refuge:  # head-on in a narrow corridor: step aside into a door (docs/control.md)
+      enabled: true
+      lane_margin_m: 0.25
+      static_margin_m: 0.17
     dapf:
       eta_v: 5.0  # 0: the static DAPF
       dynamic_form: derived

@@ -1,6 +1,6 @@
 # amr_obstacle_tracker (docs/perception.md, The amr_obstacle_tracker node): moving obstacles from
-# /scan_points over the node's own 6 m x 6 m rolling window in odom (the latest cloud only,
-# marking = clearing range 4.5 m, unknown tracked), published on /tracked_obstacles in odom.
+# /scan_points over the node's own 12 m x 12 m rolling window in odom (the latest cloud only,
+# marking = clearing range 6 m, unknown tracked), published on /tracked_obstacles in odom.
 # The tracker's parameters are amr::perception's (docs/perception.md, Moving obstacles,
 # Parameters). Units are in the names; every key: docs/parameters.md.
 obstacle_tracker:
@@ -11,11 +11,11 @@ obstacle_tracker:
     scan_time_s: 0.143
     window:
       resolution_m: 0.05
-      width_m: 6.0
-      height_m: 6.0
+      width_m: 12.0  # moving_headon: the box is flagged moving ~5 m away (6 m: 2.7 m, too late)
+      height_m: 12.0
       latest_cloud_only: true
-      obstacle_max_range_m: 4.5
-      raytrace_max_range_m: 4.5
+      obstacle_max_range_m: 6.0
+      raytrace_max_range_m: 6.0
       min_obstacle_height_m: 0.0
       max_obstacle_height_m: 2.0
     background:

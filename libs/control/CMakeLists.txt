@@ -10,6 +10,7 @@ amr_add_library(amr_control
     src/dwa.cpp
     src/factory.cpp
     src/collision_monitor.cpp
+    src/refuge.cpp
   PUBLIC_DEPS
     amr::amr_geometry
     amr::amr_kinematics

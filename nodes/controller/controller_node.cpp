@@ -72,6 +72,50 @@ void declareEscape(G g, control::EscapeParams& e) {
       "", 0.0, 100.0);
 }
 
+template <class G>
+void declareRefuge(G g, control::RefugeParams& f) {
+  g.declare("enabled", f.enabled,
+            {.description = "DAPF (eta_v > 0): step aside into a refuge from a head-on track "
+                            "when its lane leaves no room to pass (docs/control.md)"});
+  num(g, "trigger_distance_m", f.trigger_distance_m,
+      "a track counts this far ahead along the path at most", "m", 0.0, 50.0);
+  num(g, "head_on_cos", f.head_on_cos,
+      "... coming against the path: cos of its velocity to the path's reverse at least this", "",
+      0.0, 1.0);
+  num(g, "lane_margin_m", f.lane_margin_m, "refuge's footprint to the track's swept lane", "m", 0.0,
+      2.0);
+  num(g, "static_margin_m", f.static_margin_m, "refuge's footprint to the other points", "m", 0.0,
+      2.0);
+  num(g, "search_ahead_m", f.search_ahead_m, "candidates this far ahead along the path", "m", 0.0,
+      20.0);
+  num(g, "search_behind_m", f.search_behind_m, "... and this far behind", "m", 0.0, 20.0);
+  num(g, "max_lateral_m", f.max_lateral_m, "... and this far beside it", "m", 0.0, 10.0);
+  num(g, "along_step_m", f.along_step_m, "candidate spacing along the path", "m", 0.01, 5.0);
+  num(g, "lateral_step_m", f.lateral_step_m, "candidate spacing across", "m", 0.01, 5.0);
+  num(g, "planning_speed_mps", f.planning_speed_mps,
+      "reachable: the L-shaped way there at this speed", "m/s", 0.01, 5.0);
+  num(g, "planning_turn_rate_radps", f.planning_turn_rate_radps,
+      "... and a refuge turned by 90 degrees at this rate", "rad/s", 0.01, 10.0);
+  num(g, "time_margin_s", f.time_margin_s, "... this long before the track gets there", "s", 0.0,
+      60.0);
+  num(g, "sweep_margin_m", f.sweep_margin_m,
+      "the way there and the rays to the refuge keep this from the points", "m", 0.0, 1.0);
+  num(g, "robust_cap_m", f.robust_cap_m, "clearance beyond the margins counts up to this", "m", 0.0,
+      1.0);
+  num(g, "lane_preference_m", f.lane_preference_m, "then more room from the lane, up to this", "m",
+      0.0, 2.0);
+  num(g, "pass_margin_m", f.pass_margin_m,
+      "passed: the track's disc this far beyond the refuge's footprint", "m", 0.0, 10.0);
+  num(g, "lost_timeout_s", f.lost_timeout_s, "... or not seen this long (predicted meanwhile)", "s",
+      0.01, 60.0);
+  num(g, "lane_clear_distance_m", f.lane_clear_distance_m,
+      "... and no point in its lane from beside the refuge to this far ahead", "m", 0.0, 50.0);
+  num(g, "max_hold_s", f.max_hold_s, "the robot leaves the refuge after this at most", "s", 0.01,
+      600.0);
+  num(g, "track_points_radius_m", f.track_points_radius_m,
+      "points within a track's radius + this move with it", "m", 0.0, 5.0);
+}
+
 }  // namespace
 
 std::vector<std::string> ControllerNode::Params::validate() const {
@@ -184,6 +228,7 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
       {.description = "more traps in a row: stuck (ask for a replan)", .min = 0.0, .max = 1000.0});
   num(pr, "goal_exempt_distance_m", g.goal_exempt_distance_m,
       "no trap is detected this close to the goal", "m", 0.0, 10.0);
+  declareRefuge(r.group("refuge"), k.refuge);
 
   auto d = r.group("dapf");
   auto& dp = c.dapf;

@@ -213,6 +213,9 @@ TEST(NavigationConfig, MirrorsTheShippedParameterFiles) {
     KEY(y, f, "max_speed_mps", k.max_speed_mps);
     KEY(y, f, "xy_goal_tolerance_m", k.xy_goal_tolerance_m);
     KEY(y, f, "yaw_goal_tolerance_rad", k.yaw_goal_tolerance_rad);
+    KEY(y, f, "refuge.enabled", k.refuge.enabled);
+    KEY(y, f, "refuge.lane_margin_m", k.refuge.lane_margin_m);
+    KEY(y, f, "refuge.static_margin_m", k.refuge.static_margin_m);
     KEY(y, f, "dapf.eta_v", c.controller.dapf.eta_v);
     KEY(y, f, "dapf.dynamic_form", std::string("derived"));
     EXPECT_EQ(c.controller.dapf.dynamic_form, amr::control::DynamicForm::kDerived);
@@ -354,10 +357,9 @@ TEST(NavigationSim, DISABLED_CrossingHasNoCollisionInAtLeast19Of20Seeds) {
 
 class MovingHeadon : public testing::TestWithParam<double> {};
 
-// DISABLED_: 0/20 clean runs at 0.3 and at 0.5 m/s on 2026-12-17 (19 and 16 collisions; eta_v = 0:
-// 20 and 20, so the comparison holds) (docs/control.md, Closed-loop acceptance): the robot steps
-// aside short of what lets the box pass.
-TEST_P(MovingHeadon, DISABLED_DapfReachesTheGoalCleanlyIn19Of20AndBeatsTheStaticDapf) {
+// The DAPF waits in a door (the refuge, docs/control.md) while the box passes: 20/20 and 19/20
+// clean at 0.3 and 0.5 m/s on 2026-12-18 (eta_v = 0, no refuge: 22 and 20 collisions).
+TEST_P(MovingHeadon, DapfReachesTheGoalCleanlyIn19Of20AndBeatsTheStaticDapf) {
   const double speed = GetParam();
   const auto scenario = amr::harness::writeHeadonScenario(speed, tempDir());
   char title[96];

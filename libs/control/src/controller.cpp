@@ -96,13 +96,15 @@ std::vector<std::string> ControllerParams::validate() const {
   append(errors, geometry.validate(), "geometry.");
   append(errors, validatePolygon(footprint), "");
   append(errors, progress.validate(), "");
+  append(errors, refuge.validate(), "");
   return errors;
 }
 
 Controller::Controller(ControllerParams params)
     : params_(checked(std::move(params), "controller parameters")),
       kinematics_(params_.geometry),
-      footprint_(params_.footprint) {}
+      footprint_(params_.footprint),
+      refuge_(params_.refuge, params_.footprint) {}
 
 void Controller::setState(const Pose2& odom_to_base, const Twist2& body_twist) {
   pose_ = odom_to_base;
@@ -112,6 +114,7 @@ void Controller::setState(const Pose2& odom_to_base, const Twist2& body_twist) {
 
 void Controller::setPath(std::span<const Pose2> path) {
   local_goal_.setPath(path);
+  refuge_.setPath(local_goal_.points());  // an active refuge stays
   have_path_ = !local_goal_.empty();
   xy_reached_ = false;
   hold_yaw_rad_ = pose_.yaw;
@@ -125,6 +128,7 @@ void Controller::setPath(std::span<const Pose2> path) {
 
 void Controller::transformPath(const Pose2& correction) {
   local_goal_.transform(correction);
+  refuge_.setPath(local_goal_.points());
 }
 
 void Controller::setObstacles(std::span<const Eigen::Vector2d> points_odom) {
@@ -162,6 +166,7 @@ void Controller::reset() {
   trap_count_ = 0;
   trap_next_ = 0;
   trap_reason_ = TrapReason::kNone;
+  refuge_.reset();
 }
 
 ControlOutput Controller::stop(ControlStatus status) {
@@ -242,6 +247,24 @@ ControlOutput Controller::update(double dt_s) {
   }
   context.escaping = escape_left_s_ > 0.0;
   context.escape_side = escape_side_;
+  // Refuge (refuge.hpp): while one is active, the field drives to it (local and final goal),
+  // at its heading, without the tracks (the refuge has taken them into account).
+  bool refuge_yielding = false;
+  if (yieldsToTracks() && !xy_reached_) {
+    refuge_tracks_.clear();
+    for (const Obstacle& t : tracks_)
+      refuge_tracks_.push_back({t.position_m, t.velocity_mps, t.radius_m});
+    const RefugeOutput& refuge = refuge_.update(pose_, obstacles(), refuge_tracks_, dt_s);
+    if (refuge.active()) {
+      refuge_yielding = true;
+      context.local_goal.position_m = refuge.target_m;
+      context.goal_m = refuge.target_m;
+      context.target_yaw_rad = refuge.yaw_rad;
+      context.escaping = false;
+    }
+  } else {
+    refuge_.reset();
+  }
 
   ControlOutput out;
   out.local_goal_m = context.local_goal.position_m;
@@ -284,8 +307,9 @@ ControlOutput Controller::update(double dt_s) {
   out.limited = velocity.limited || smooth.limited;
 
   // Yield hooks (a moving obstacle: wait before its path, or step aside) set this.
-  const bool yielding = false;
-  out.status = yielding ? ControlStatus::kYielding : ControlStatus::kFollowing;
+  out.status = refuge_yielding ? ControlStatus::kYielding : ControlStatus::kFollowing;
+  out.refuge = refuge_.output().state;
+  out.refuge_m = refuge_.output().refuge_m;
   monitorProgress(context, out);
   return out;
 }

@@ -174,12 +174,12 @@ NavigationStackConfig shippedNavigationConfig() {
   // config/params/obstacle_tracker.yaml (the tracker's own keys equal the libs/perception
   // defaults).
   c.tracker_window.resolution_m = 0.05;
-  c.tracker_window.width_m = 6.0;
-  c.tracker_window.height_m = 6.0;
+  c.tracker_window.width_m = 12.0;
+  c.tracker_window.height_m = 12.0;
   c.tracker_window.rolling_window = true;
   c.tracker_window.track_unknown_space = true;
-  c.tracker_window_layer.obstacle_max_range_m = 4.5;
-  c.tracker_window_layer.raytrace_max_range_m = 4.5;
+  c.tracker_window_layer.obstacle_max_range_m = 6.0;
+  c.tracker_window_layer.raytrace_max_range_m = 6.0;
   c.tracker_window_layer.min_obstacle_height_m = 0.0;
   c.tracker_window_layer.max_obstacle_height_m = 2.0;
   c.tracker_window_layer.track_unknown_space = true;
@@ -655,6 +655,21 @@ void NavigationStack::Impl::controlTick(Harness& h) {
                   f.dynamic_perpendicular.y(), f.dynamic_along.x(), f.dynamic_along.y(),
                   f.escape.x(), f.escape.y(), f.total.x(), f.total.y(), last_control_.speed_scale);
     config_.trace(line);
+    std::snprintf(line, sizeof line, "    true clearance %.3f refuge ",
+                  clearance_.clearance(t, h.world().obstacles()));
+    std::string tracks = line + std::string(control::toString(last_control_.refuge));
+    if (last_control_.refuge != control::RefugeState::kIdle) {
+      std::snprintf(line, sizeof line, " at (%.2f %.2f)", last_control_.refuge_m.x(),
+                    last_control_.refuge_m.y());
+      tracks += line;
+    }
+    for (const auto& k : tracks_) {
+      if (!k.moving) continue;
+      std::snprintf(line, sizeof line, "; track (%.2f %.2f) v (%.2f %.2f) r %.2f", k.position_m.x(),
+                    k.position_m.y(), k.velocity_mps.x(), k.velocity_mps.y(), k.radius_m);
+      tracks += line;
+    }
+    config_.trace(tracks);
   }
 }
 

@@ -19,6 +19,7 @@
 
 #include "amr/control/footprint_distance.hpp"
 #include "amr/control/local_goal.hpp"
+#include "amr/control/refuge.hpp"
 #include "amr/geometry/se2.hpp"
 #include "amr/kinematics/limits.hpp"
 #include "amr/kinematics/mecanum.hpp"
@@ -73,9 +74,11 @@ struct ControlOutput {
   double goal_distance_m = 0.0;  // robot to the final goal, straight
   // Along the path: robot to the local goal, then the path from there to its end.
   double distance_remaining_m = 0.0;
-  double speed_scale = 1.0;  // obstacle and goal slow-down applied (0..1)
-  bool limited = false;      // the velocity, acceleration or jerk limits changed it
-  int escapes = 0;           // escapes in a row without progress
+  double speed_scale = 1.0;                 // obstacle and goal slow-down applied (0..1)
+  bool limited = false;                     // the velocity, acceleration or jerk limits changed it
+  int escapes = 0;                          // escapes in a row without progress
+  RefugeState refuge = RefugeState::kIdle;  // the refuge planner's (refuge.hpp)
+  Eigen::Vector2d refuge_m = Eigen::Vector2d::Zero();  // odom, while one is active
 };
 
 struct ProgressParams {
@@ -133,6 +136,7 @@ struct ControllerParams {
   // moving with a noisy velocity (about 0.1 m/s) must not push the robot about; 0: keep all.
   double min_track_speed_mps = 0.15;
   ProgressParams progress;
+  RefugeParams refuge;  // head-on in a narrow corridor: step aside into a refuge (refuge.hpp)
 
   std::vector<std::string> validate() const;
 };
@@ -215,7 +219,12 @@ class Controller {
   double clearanceFactor(double min_clearance_m) const;
 
   std::span<const Eigen::Vector2d> obstacles() const { return {points_.data(), point_count_}; }
-  std::span<const Obstacle> tracks() const { return {tracks_.data(), tracks_.size()}; }
+  /// None while a refuge is active: the refuge has taken the track into account.
+  std::span<const Obstacle> tracks() const {
+    return {tracks_.data(), refuge_.output().active() ? 0 : tracks_.size()};
+  }
+  /// Whether this algorithm steps aside into refuges (refuge.hpp); the base: no.
+  virtual bool yieldsToTracks() const { return false; }
   const FootprintDistance& footprint() const { return footprint_; }
 
  private:
@@ -226,6 +235,8 @@ class Controller {
   kinematics::MecanumKinematics kinematics_;
   FootprintDistance footprint_;
   LocalGoalTracker local_goal_;
+  RefugePlanner refuge_;
+  std::vector<RefugeTrack> refuge_tracks_;
   std::vector<Eigen::Vector2d> points_;
   std::size_t point_count_ = 0;
   std::vector<Obstacle> tracks_;

@@ -149,6 +149,8 @@ class DapfController final : public Controller {
 
  protected:
   Proposal propose(const ControlContext& context) override;
+  // The refuge uses the tracks' velocities: not the static DAPF's (eta_v = 0).
+  bool yieldsToTracks() const override { return dapf_.eta_v > 0.0; }
 
  private:
   Eigen::Vector2d sidestep(const Obstacle& track, const Eigen::Vector2d& robot,
