@@ -28,3 +28,22 @@ controller:
       stop_margin_m: 0.05
       slow_margin_m: 0.15
       max_age_s: 0.5
+      track_points: true  # points near a moving track move with it in the prediction
+      track_margin_m: 0.15
+      min_track_speed_mps: 0.3
+    crossing:  # the crossing gate (docs/control.md): wait before a moving track's path
+      enabled: false  # on, every crossing run crossed and was clipped at the end (0.14 s window)
+      horizon_s: 4.0
+      lookahead_m: 4.0
+      step_m: 0.05
+      straighten_m: 2.5
+      min_speed_mps: 0.3
+      min_crossing_angle_rad: 0.7
+      track_latency_s: 0.15
+      margin_m: 0.05
+      time_margin_s: 0.1
+      stop_margin_m: 0.2
+      go_accel_mps2: 0.6
+      decel_mps2: 0.8
+      zone_memory_s: 8.0
+      entry_window_s: 0.3

@@ -11,6 +11,7 @@ amr_add_library(amr_control
     src/factory.cpp
     src/collision_monitor.cpp
     src/refuge.cpp
+    src/track_gate.cpp
   PUBLIC_DEPS
     amr::amr_geometry
     amr::amr_kinematics

@@ -293,6 +293,43 @@ void ControllerNode::declareParams(params::Registry& r, Params& p) {
   num(m, "slow_factor", mp.slow_factor, "command scale in the slow-down zone", "", 0.0, 1.0);
   num(m, "max_age_s", mp.max_age_s, "points older than this (or none yet) stop the robot", "s", 0.0,
       10.0);
+  m.declare("track_points", mp.track_points,
+            {.description = "points near a moving track move with it in the prediction"});
+  num(m, "track_margin_m", mp.track_margin_m, "... those within its radius + this of its centre",
+      "m", 0.0, 2.0);
+  num(m, "min_track_speed_mps", mp.min_track_speed_mps, "... of a track at least this fast", "m/s",
+      0.0, 10.0);
+
+  auto x = r.group("crossing");
+  auto& xp = k.crossing;
+  x.declare("enabled", xp.enabled,
+            {.description = "the crossing gate: wait before a moving track's path, never in it"});
+  num(x, "horizon_s", xp.horizon_s, "tracks predicted this far at constant velocity", "s", 0.1,
+      30.0);
+  num(x, "lookahead_m", xp.lookahead_m, "path checked ahead of the footprint's front", "m", 0.1,
+      50.0);
+  num(x, "step_m", xp.step_m, "arc sampling of the path", "m", 0.01, 1.0);
+  num(x, "straighten_m", xp.straighten_m,
+      "the path ahead as the straight line to its point this far along; 0: as it is", "m", 0.0,
+      20.0);
+  num(x, "min_speed_mps", xp.min_speed_mps, "slower tracks do not count", "m/s", 0.0, 10.0);
+  num(x, "min_crossing_angle_rad", xp.min_crossing_angle_rad,
+      "a track crosses when its heading is this far from the path's", "rad", 0.0,
+      1.5707963267948966);
+  num(x, "track_latency_s", xp.track_latency_s, "a track is predicted from this long ago", "s", 0.0,
+      1.0);
+  num(x, "margin_m", xp.margin_m, "added to a track's radius", "m", 0.0, 2.0);
+  num(x, "time_margin_s", xp.time_margin_s, "the go-profile keeps this from an occupied cell", "s",
+      0.0, 5.0);
+  num(x, "stop_margin_m", xp.stop_margin_m, "the front waits this far before a strip", "m", 0.0,
+      5.0);
+  num(x, "go_accel_mps2", xp.go_accel_mps2, "the go-profile's acceleration", "m/s^2", 0.01, 10.0);
+  num(x, "decel_mps2", xp.decel_mps2, "the cap's braking, v <= sqrt(2 a d)", "m/s^2", 0.01, 10.0);
+  num(x, "zone_memory_s", xp.zone_memory_s,
+      "a crossing zone is forgotten this long after its last crosser", "s", 0.0, 600.0);
+  num(x, "entry_window_s", xp.entry_window_s,
+      "a zone is entered only if the front gets there this soon after a crosser left", "s", 0.0,
+      60.0);
 
   tf_ros::declareCloudFilterParams(r, p.filter_queue_size, p.filter_timeout_s);
   num(r, "max_extrapolation_s", p.max_extrapolation_s,
@@ -623,7 +660,8 @@ void ControllerNode::cycle() {
   for (const auto& q : points_odom_)
     points_body_.emplace_back(R * q + t);
   const double age_s = have_points_ ? seconds(now_ns - points_stamp_ns_) : kInf;
-  last_monitor_ = monitor_.check(last_.twist, points_body_, age_s);
+  control::movingDiscsInBody(tracks_, pose_, tracks_body_);
+  last_monitor_ = monitor_.check(last_.twist, points_body_, age_s, tracks_body_);
   if (last_monitor_.state == control::MonitorState::kStop && drive) ++stopped_by_monitor_;
   if (last_monitor_.state == control::MonitorState::kSlow) ++slowed_by_monitor_;
   geometry::Twist2 cmd = last_monitor_.twist;

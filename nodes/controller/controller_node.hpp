@@ -113,6 +113,7 @@ class ControllerNode {
   bool have_points_ = false;
   std::vector<Eigen::Vector2d> points_body_;  // reused each cycle
   std::vector<perception::Track> tracks_;
+  std::vector<control::MovingDisc> tracks_body_;  // the monitor's, in base_footprint
   geometry::Pose2 pose_;
   geometry::Twist2 body_twist_;
   std::int64_t odom_ns_ = 0;  // node clock when the last odometry came

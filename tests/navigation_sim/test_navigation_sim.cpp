@@ -223,6 +223,25 @@ TEST(NavigationConfig, MirrorsTheShippedParameterFiles) {
     KEY(y, f, "monitor.stop_margin_m", c.monitor.stop_margin_m);
     KEY(y, f, "monitor.slow_margin_m", c.monitor.slow_margin_m);
     KEY(y, f, "monitor.max_age_s", c.monitor.max_age_s);
+    KEY(y, f, "monitor.track_points", c.monitor.track_points);
+    KEY(y, f, "monitor.track_margin_m", c.monitor.track_margin_m);
+    KEY(y, f, "monitor.min_track_speed_mps", c.monitor.min_track_speed_mps);
+    const auto& x = k.crossing;
+    KEY(y, f, "crossing.enabled", x.enabled);
+    KEY(y, f, "crossing.horizon_s", x.horizon_s);
+    KEY(y, f, "crossing.lookahead_m", x.lookahead_m);
+    KEY(y, f, "crossing.step_m", x.step_m);
+    KEY(y, f, "crossing.straighten_m", x.straighten_m);
+    KEY(y, f, "crossing.min_speed_mps", x.min_speed_mps);
+    KEY(y, f, "crossing.min_crossing_angle_rad", x.min_crossing_angle_rad);
+    KEY(y, f, "crossing.track_latency_s", x.track_latency_s);
+    KEY(y, f, "crossing.margin_m", x.margin_m);
+    KEY(y, f, "crossing.time_margin_s", x.time_margin_s);
+    KEY(y, f, "crossing.stop_margin_m", x.stop_margin_m);
+    KEY(y, f, "crossing.go_accel_mps2", x.go_accel_mps2);
+    KEY(y, f, "crossing.decel_mps2", x.decel_mps2);
+    KEY(y, f, "crossing.zone_memory_s", x.zone_memory_s);
+    KEY(y, f, "crossing.entry_window_s", x.entry_window_s);
   }
   EXPECT_TRUE(c.validate().empty());
 }
@@ -344,8 +363,9 @@ TEST(NavigationSim, NarrowPassagePassesIn20Of20Seeds) {
   }
 }
 
-// DISABLED_: 7/20 without a collision on 2026-12-17 (docs/control.md, Closed-loop acceptance):
-// the person walks into the robot waiting on the crossing line.
+// DISABLED_: 14/20 without a collision on 2026-12-18 (docs/control.md, Closed-loop acceptance):
+// the robot dithers before the crossing; with crossing.enabled it crosses behind each person
+// and the next one clips its rear (0/20).
 TEST(NavigationSim, DISABLED_CrossingHasNoCollisionInAtLeast19Of20Seeds) {
   const auto runs = runAll(amr::harness::shippedScenario("crossing"),
                            amr::harness::shippedNavigationConfig(), "crossing, DAPF");

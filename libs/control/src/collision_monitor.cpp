@@ -64,6 +64,12 @@ std::vector<std::string> CollisionMonitorParams::validate() const {
     errors.emplace_back("slow_factor must be in (0, 1]");
   }
   positive(max_age_s, "max_age_s");
+  if (!std::isfinite(track_margin_m) || track_margin_m < 0.0) {
+    errors.emplace_back("track_margin_m must be finite and >= 0");
+  }
+  if (!std::isfinite(min_track_speed_mps) || min_track_speed_mps < 0.0) {
+    errors.emplace_back("min_track_speed_mps must be finite and >= 0");
+  }
   for (const auto& e : validatePolygon(footprint))
     errors.push_back(e);
   return errors;
@@ -75,9 +81,28 @@ CollisionMonitor::CollisionMonitor(CollisionMonitorParams params)
   if (!errors.empty()) throw std::invalid_argument("collision monitor: " + errors.front());
 }
 
+void movingDiscsInBody(std::span<const perception::Track> tracks_odom,
+                       const geometry::Pose2& odom_to_base, std::vector<MovingDisc>& out) {
+  out.clear();
+  const geometry::Pose2 inv = odom_to_base.inverse();
+  const Eigen::Matrix2d r = inv.rotation();
+  for (const perception::Track& track : tracks_odom) {
+    if (!track.moving) continue;
+    out.push_back(
+        {r * track.position_m + inv.translation(), r * track.velocity_mps, track.radius_m});
+  }
+}
+
 MonitorResult CollisionMonitor::check(const geometry::Twist2& command,
                                       std::span<const Eigen::Vector2d> points_body,
                                       double points_age_s) const {
+  return check(command, points_body, points_age_s, {});
+}
+
+MonitorResult CollisionMonitor::check(const geometry::Twist2& command,
+                                      std::span<const Eigen::Vector2d> points_body,
+                                      double points_age_s,
+                                      std::span<const MovingDisc> tracks_body) const {
   MonitorResult result;
   if (!command.isFinite()) {
     result.state = MonitorState::kStop;
@@ -108,19 +133,38 @@ MonitorResult CollisionMonitor::check(const geometry::Twist2& command,
   const double speed = std::hypot(command.vx, command.vy);
   const double reach =
       footprint_.circumscribedRadius() + params_.slow_margin_m + speed * params_.horizon_s;
-  const bool moving = speed > 0.0 || command.wz != 0.0;
   bool slow = false;
+  const double min_speed2 = params_.min_track_speed_mps * params_.min_track_speed_mps;
   for (const Eigen::Vector2d& point : points_body) {
     if (!point.allFinite()) continue;
     const double now = footprint_.query(point).distance_m;
     result.min_distance_m = std::min(result.min_distance_m, now);
-    if (!moving || point.squaredNorm() > reach * reach) continue;
+    // The velocity of the track this point belongs to (zero: a static point).
+    Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+    if (params_.track_points) {
+      for (const MovingDisc& track : tracks_body) {
+        const double r = track.radius_m + params_.track_margin_m;
+        if (track.velocity_mps.squaredNorm() >= min_speed2 &&
+            (point - track.position_m).squaredNorm() <= r * r) {
+          velocity = track.velocity_mps;
+          break;
+        }
+      }
+    }
+    const bool still = velocity.isZero();
+    const bool moving = speed > 0.0 || command.wz != 0.0 || !still;
+    const double point_reach = reach + velocity.norm() * params_.horizon_s;
+    if (!moving || point.squaredNorm() > point_reach * point_reach) continue;
     for (int k = 0; k < steps; ++k) {
       const double t = std::min(params_.horizon_s, (k + 1) * params_.time_step_s);
       if (t >= result.time_to_collision_s) break;
       const Future& then = future[static_cast<std::size_t>(k)];
-      const double d = footprint_.query(then.rotation * point + then.translation).distance_m;
-      if (d >= now - 1e-9) continue;  // not closing in on this point (yet)
+      const Eigen::Vector2d at = still ? point : Eigen::Vector2d(point + t * velocity);
+      const double d = footprint_.query(then.rotation * at + then.translation).distance_m;
+      // Not closing in on this point (yet), or not more than standing still would (a track
+      // walking into the robot is no reason to stop it where it stands).
+      const double standing = still ? now : footprint_.query(at).distance_m;
+      if (d >= standing - 1e-9) continue;
       if (d < params_.stop_margin_m) {
         result.time_to_collision_s = t;
         break;

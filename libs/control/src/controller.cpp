@@ -97,6 +97,7 @@ std::vector<std::string> ControllerParams::validate() const {
   append(errors, validatePolygon(footprint), "");
   append(errors, progress.validate(), "");
   append(errors, refuge.validate(), "");
+  append(errors, crossing.validate(), "");
   return errors;
 }
 
@@ -104,6 +105,8 @@ Controller::Controller(ControllerParams params)
     : params_(checked(std::move(params), "controller parameters")),
       kinematics_(params_.geometry),
       footprint_(params_.footprint),
+      gate_(params_.crossing, params_.footprint, params_.max_speed_mps,
+            params_.velocity_limits.max_accel_x_mps2),
       refuge_(params_.refuge, params_.footprint) {}
 
 void Controller::setState(const Pose2& odom_to_base, const Twist2& body_twist) {
@@ -166,6 +169,7 @@ void Controller::reset() {
   trap_count_ = 0;
   trap_next_ = 0;
   trap_reason_ = TrapReason::kNone;
+  gate_.reset();
   refuge_.reset();
 }
 
@@ -273,6 +277,7 @@ ControlOutput Controller::update(double dt_s) {
   out.distance_remaining_m = (context.local_goal.position_m - robot).norm() +
                              (local_goal_.length() - context.local_goal.arc_m);
   Twist2 desired;
+  bool yielding = false;
   if (xy_reached_) {
     desired.wz = headingRate(context);
     out.min_clearance_m = std::numeric_limits<double>::infinity();
@@ -290,6 +295,27 @@ ControlOutput Controller::update(double dt_s) {
       desired.vx *= cap / speed;
       desired.vy *= cap / speed;
     }
+    // Crossing gate: stop before a moving track's strip, never in it (track_gate.hpp).
+    const GateResult gate = gate_.update(dt_s, local_goal_.points(), context.local_goal.segment,
+                                         robot, context.velocity_mps, tracks());
+    if (std::isfinite(gate.drive_speed_mps)) {
+      // The gate drives along the path: no sideways part, which the limits would have to take
+      // back (0.5 s at 1 m/s^2) when the window to cross opens.
+      // While it holds, the field's push towards where the crossers go is kept (a longer window
+      // behind them).
+      const Eigen::Matrix2d rotation = pose_.rotation();
+      const Eigen::Vector2d field = rotation * Eigen::Vector2d(desired.vx, desired.vy);
+      Eigen::Vector2d side = field - field.dot(gate.tangent) * gate.tangent;
+      const double room = std::sqrt(std::max(0.0, params_.max_speed_mps * params_.max_speed_mps -
+                                                      gate.drive_speed_mps * gate.drive_speed_mps));
+      if (!gate.yielding || side.dot(gate.crosser_heading) <= 0.0) side.setZero();
+      if (side.norm() > room) side *= room / side.norm();
+      const Eigen::Vector2d body =
+          rotation.transpose() * (gate.drive_speed_mps * gate.tangent + side);
+      desired.vx = body.x();
+      desired.vy = body.y();
+    }
+    yielding = gate.yielding;
     const double limit_speed = std::hypot(desired.vx, desired.vy);
     out.speed_scale = std::min(1.0, limit_speed / params_.max_speed_mps);
   }
@@ -307,7 +333,7 @@ ControlOutput Controller::update(double dt_s) {
   out.limited = velocity.limited || smooth.limited;
 
   // Yield hooks (a moving obstacle: wait before its path, or step aside) set this.
-  out.status = refuge_yielding ? ControlStatus::kYielding : ControlStatus::kFollowing;
+  out.status = yielding || refuge_yielding ? ControlStatus::kYielding : ControlStatus::kFollowing;
   out.refuge = refuge_.output().state;
   out.refuge_m = refuge_.output().refuge_m;
   monitorProgress(context, out);
@@ -335,8 +361,7 @@ void Controller::monitorProgress(const ControlContext& context, ControlOutput& o
     }
   }
   const bool yielding = out.status == ControlStatus::kYielding;
-  if (out.goal_distance_m < p.goal_exempt_distance_m || xy_reached_ || track_closing ||
-      yielding) {
+  if (out.goal_distance_m < p.goal_exempt_distance_m || xy_reached_ || track_closing || yielding) {
     sample_count_ = 0;
   } else {
     const double interval = p.window_s / 64.0;

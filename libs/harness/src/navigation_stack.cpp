@@ -341,6 +341,7 @@ class NavigationStack::Impl : public Stage {
   control::ControlStatus last_status_ = control::ControlStatus::kNoPath;
   std::int64_t next_trace_ns_ = 0;
   std::vector<perception::Track> tracks_;
+  std::vector<control::MovingDisc> tracks_body_;
   bool halted_ = true;
 };
 
@@ -624,7 +625,9 @@ void NavigationStack::Impl::controlTick(Harness& h) {
   for (const auto& q : points_odom_)
     points_body_.emplace_back(r * q + inv.translation());
   const double age_s = have_points_ ? 1e-9 * static_cast<double>(now - points_stamp_ns_) : kInf;
-  const control::MonitorResult m = monitor_.check(last_control_.twist, points_body_, age_s);
+  control::movingDiscsInBody(tracks_, pose, tracks_body_);
+  const control::MonitorResult m =
+      monitor_.check(last_control_.twist, points_body_, age_s, tracks_body_);
   if (m.state == control::MonitorState::kStop && !halted_) ++result_.monitor_stop_cycles;
   if (m.state == control::MonitorState::kSlow) ++result_.monitor_slow_cycles;
   command_ = halted_ ? geometry::Twist2{} : m.twist;

@@ -18,6 +18,7 @@
 
 #include "amr/control/footprint_distance.hpp"
 #include "amr/geometry/se2.hpp"
+#include "amr/perception/obstacle_tracker.hpp"
 
 namespace amr::control {
 
@@ -28,6 +29,12 @@ struct CollisionMonitorParams {
   double slow_margin_m = 0.15;  // slow-down zone: grown by this (>= stop_margin_m)
   double slow_factor = 0.4;     // command scale when the slow-down zone is entered, (0, 1]
   double max_age_s = 0.5;       // points older than this stop the robot
+  // Points within a moving track's radius + track_margin_m of its centre move with it in the
+  // prediction (constant velocity): a person walking away neither stops nor slows the robot,
+  // one walking into its path does. Tracks slower than min_track_speed_mps stay still.
+  bool track_points = true;
+  double track_margin_m = 0.15;
+  double min_track_speed_mps = 0.3;
   std::vector<Eigen::Vector2d> footprint = defaultFootprint();  // base_footprint, m
 
   std::vector<std::string> validate() const;
@@ -52,6 +59,17 @@ struct MonitorResult {
   double min_distance_m = std::numeric_limits<double>::infinity();       // footprint now
 };
 
+/// A moving track for the monitor, in base_footprint now.
+struct MovingDisc {
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d velocity_mps = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+};
+
+/// The tracks flagged moving, from odom into base_footprint at odom_to_base (out is cleared).
+void movingDiscsInBody(std::span<const perception::Track> tracks_odom,
+                       const geometry::Pose2& odom_to_base, std::vector<MovingDisc>& out);
+
 class CollisionMonitor {
  public:
   /// Throws std::invalid_argument when params.validate() reports errors.
@@ -61,6 +79,9 @@ class CollisionMonitor {
   /// stamp. Allocates nothing.
   MonitorResult check(const geometry::Twist2& command, std::span<const Eigen::Vector2d> points_body,
                       double points_age_s) const;
+  /// The same, the points near a moving track moving with it (track_points).
+  MonitorResult check(const geometry::Twist2& command, std::span<const Eigen::Vector2d> points_body,
+                      double points_age_s, std::span<const MovingDisc> tracks_body) const;
 
   const CollisionMonitorParams& params() const { return params_; }
 

@@ -20,6 +20,7 @@
 #include "amr/control/footprint_distance.hpp"
 #include "amr/control/local_goal.hpp"
 #include "amr/control/refuge.hpp"
+#include "amr/control/track_gate.hpp"
 #include "amr/geometry/se2.hpp"
 #include "amr/kinematics/limits.hpp"
 #include "amr/kinematics/mecanum.hpp"
@@ -136,7 +137,8 @@ struct ControllerParams {
   // moving with a noisy velocity (about 0.1 m/s) must not push the robot about; 0: keep all.
   double min_track_speed_mps = 0.15;
   ProgressParams progress;
-  RefugeParams refuge;  // head-on in a narrow corridor: step aside into a refuge (refuge.hpp)
+  RefugeParams refuge;      // head-on in a narrow corridor: step aside into a refuge (refuge.hpp)
+  CrossingParams crossing;  // the crossing gate (track_gate.hpp)
 
   std::vector<std::string> validate() const;
 };
@@ -234,6 +236,7 @@ class Controller {
   ControllerParams params_;
   kinematics::MecanumKinematics kinematics_;
   FootprintDistance footprint_;
+  TrackGate gate_;
   LocalGoalTracker local_goal_;
   RefugePlanner refuge_;
   std::vector<RefugeTrack> refuge_tracks_;
