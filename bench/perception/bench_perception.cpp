@@ -102,21 +102,24 @@ const std::vector<Frame>& frames() {
   return all;
 }
 
-// The node's window (nodes/obstacle_tracker defaults).
+// The node's window: 6 m x 6 m at 0.05 m with 4.5 m ranges (the nodes/obstacle_tracker
+// defaults), or 12 m x 12 m with 6 m (config/params/obstacle_tracker.yaml since the refuge).
 struct Window {
   cm::LayeredCostmap costmap;
   std::shared_ptr<cm::ObstacleLayer> layer;
-  Window()
-      : costmap([] {
+  explicit Window(double size_m = 6.0)
+      : costmap([size_m] {
           cm::LayeredCostmapParams p;
-          p.rolling_window = true;  // 6 m x 6 m at 0.05 m
+          p.rolling_window = true;
+          p.width_m = size_m;
+          p.height_m = size_m;
           p.track_unknown_space = true;
           return p;
         }()),
-        layer(std::make_shared<cm::ObstacleLayer>([] {
+        layer(std::make_shared<cm::ObstacleLayer>([size_m] {
           cm::ObstacleLayerParams p;
-          p.obstacle_max_range_m = 4.5;
-          p.raytrace_max_range_m = 4.5;
+          p.obstacle_max_range_m = size_m > 6.0 ? 6.0 : 4.5;
+          p.raytrace_max_range_m = p.obstacle_max_range_m;
           p.track_unknown_space = true;
           return p;
         }())) {
@@ -144,7 +147,7 @@ BENCHMARK(BM_LocalWindow)->Unit(benchmark::kMicrosecond);
 
 void BM_LocalWindowPlusTracking(benchmark::State& state) {
   const auto& all = frames();
-  Window w;
+  Window w(static_cast<double>(state.range(0)));
   amr::perception::ObstacleTracker tracker;
   // Warm up one period: background models settled, tracks confirmed.
   std::int64_t t_ns = 1'000'000'000;
@@ -170,6 +173,6 @@ void BM_LocalWindowPlusTracking(benchmark::State& state) {
   state.counters["moving_tracks"] = n > 0.0 ? moving / n : 0.0;
   state.counters["restarts"] = static_cast<double>(tracker.counters().restarts);
 }
-BENCHMARK(BM_LocalWindowPlusTracking)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LocalWindowPlusTracking)->Arg(6)->Arg(12)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

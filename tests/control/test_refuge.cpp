@@ -23,7 +23,7 @@ struct Door {
   double side = 1.0;  // +1 north wall, -1 south wall
 };
 
-std::vector<Vec2> corridor(std::vector<Door> doors, double half_width_m = 1.0) {
+std::vector<Vec2> corridor(const std::vector<Door>& doors, double half_width_m = 1.0) {
   std::vector<Vec2> points;
   for (int i = 0; i <= 300; ++i) {
     const double x = -2.0 + 0.05 * i;

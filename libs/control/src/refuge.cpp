@@ -80,7 +80,7 @@ std::vector<std::string> RefugeParams::validate() const {
 }
 
 RefugePlanner::RefugePlanner(RefugeParams params, const std::vector<Eigen::Vector2d>& footprint)
-    : params_(detail::checked(std::move(params), "refuge parameters")), footprint_(footprint) {}
+    : params_(detail::checked(params, "refuge parameters")), footprint_(footprint) {}
 
 void RefugePlanner::setPath(std::span<const Eigen::Vector2d> path) {
   path_.assign(path.begin(), path.end());
