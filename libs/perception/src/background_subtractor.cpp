@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -67,13 +68,12 @@ void BackgroundSubtractor::resample(const costmap::CostmapGeometry& to) {
   const double dy = (to.origin_y_m - geometry_.origin_y_m) / to.resolution_m;
   const cv::Size size(static_cast<int>(to.width), static_cast<int>(to.height));
   const cv::Matx23d m(1.0, 0.0, dx, 0.0, 1.0, dy);
-  // A fresh destination each time: warpAffine into a Mat that shares its buffer with a model
-  // would overwrite that model.
-  const auto warp = [&](const cv::Mat& src) {
-    cv::Mat dst;
-    cv::warpAffine(src, dst, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                   cv::Scalar(0.0));
-    return dst;
+  // Into warped_, then swapped with the model: warpAffine must not write into its source, and
+  // the two buffers take turns (no allocation once the size is set).
+  const auto warp = [&](cv::Mat& model) {
+    cv::warpAffine(model, warped_, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                   cv::BORDER_CONSTANT, cv::Scalar(0.0));
+    std::swap(model, warped_);
   };
   const bool same =
       dx == 0.0 && dy == 0.0 && to.width == geometry_.width && to.height == geometry_.height;
@@ -82,10 +82,13 @@ void BackgroundSubtractor::resample(const costmap::CostmapGeometry& to) {
     valid_.setTo(1.0);
     return;
   }
-  valid_ = warp(cv::Mat::ones(fast_.size(), CV_32F));
-  fast_ = warp(fast_);
-  slow_ = warp(slow_);
-  known_ = warp(known_);
+  if (ones_.size() != fast_.size() || ones_.type() != CV_32F)
+    ones_ = cv::Mat::ones(fast_.size(), CV_32F);
+  cv::warpAffine(ones_, valid_, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_CONSTANT, cv::Scalar(0.0));
+  warp(fast_);
+  warp(slow_);
+  warp(known_);
 }
 
 FrameStatus BackgroundSubtractor::update(const costmap::Costmap& window, std::int64_t t_ns) {
@@ -131,16 +134,15 @@ FrameStatus BackgroundSubtractor::update(const costmap::Costmap& window, std::in
   // rest is completed with the current frame, so cells entering the window start as background.
   // With unknown_starts_as_background the same holds for cells unknown in the previous frame
   // (known_, resampled): nothing was seen free there, so nothing can have moved in.
-  cv::Mat outside;
-  cv::subtract(cv::Scalar(1.0), valid_, outside);
-  fast_ += outside.mul(occ_f_);
+  cv::subtract(cv::Scalar(1.0), valid_, outside_);
+  cv::multiply(outside_, occ_f_, product_);
+  fast_ += product_;
   if (params_.unknown_starts_as_background) {
-    cv::Mat fresh;
-    cv::subtract(cv::Scalar(1.0), known_, fresh);
-    slow_ = slow_.mul(known_) + fresh.mul(occ_f_);
-  } else {
-    slow_ += outside.mul(occ_f_);
+    cv::subtract(cv::Scalar(1.0), known_, fresh_);
+    cv::multiply(fresh_, occ_f_, product_);
+    cv::multiply(slow_, known_, slow_);
   }
+  slow_ += product_;  // outside x occupied, or fresh x occupied
 
   const double a_fast = 1.0 - std::exp(-dt_s / params_.fast_time_constant_s);
   const double a_slow = 1.0 - std::exp(-dt_s / params_.slow_time_constant_s);
@@ -149,11 +151,9 @@ FrameStatus BackgroundSubtractor::update(const costmap::Costmap& window, std::in
   // Foreground: occupied (fast model) where the background (slow model before this frame, with
   // its 8 neighbours) says free.
   cv::dilate(slow_, slow_max_, background_kernel_);
-  cv::Mat fg_fast;
-  cv::Mat bg_free;
-  cv::compare(fast_, params_.min_fast_occupancy, fg_fast, cv::CMP_GT);
-  cv::compare(slow_max_, params_.max_slow_occupancy, bg_free, cv::CMP_LT);
-  cv::bitwise_and(fg_fast, bg_free, foreground_);
+  cv::compare(fast_, params_.min_fast_occupancy, fg_fast_, cv::CMP_GT);
+  cv::compare(slow_max_, params_.max_slow_occupancy, bg_free_, cv::CMP_LT);
+  cv::bitwise_and(fg_fast_, bg_free_, foreground_);
   cv::bitwise_and(foreground_, occupied_, foreground_);
   if (!kernel_.empty()) cv::morphologyEx(foreground_, foreground_, cv::MORPH_CLOSE, kernel_);
   if (params_.border_cells > 0) {

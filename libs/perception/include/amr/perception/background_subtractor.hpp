@@ -58,6 +58,8 @@ class BackgroundSubtractor {
   FrameStatus update(const costmap::Costmap& window, std::int64_t t_ns);
   void reset();
 
+  /// The images below are the subtractor's buffers, overwritten by the next update (copy with
+  /// clone() to keep one).
   /// CV_8U, 255 foreground (after the closing), row y = costmap row y (origin at row 0).
   const cv::Mat& foreground() const { return foreground_; }
   /// CV_8U 0/255: the cells occupied in the last frame.
@@ -87,6 +89,16 @@ class BackgroundSubtractor {
   cv::Mat scratch_;
   cv::Mat slow_max_;
   cv::Mat fresh_mask_;  // scratch: cells known in this frame
+  // Scratch images kept between frames: a window of 240 x 240 floats is 230 kB, so a fresh
+  // temporary per operation cost an mmap and its page faults each time (a third of a 12 m
+  // window's frame).
+  cv::Mat outside_;
+  cv::Mat fresh_;
+  cv::Mat product_;
+  cv::Mat fg_fast_;
+  cv::Mat bg_free_;
+  cv::Mat ones_;
+  cv::Mat warped_;
   cv::Mat occupied_;
   cv::Mat foreground_;
   cv::Mat kernel_;
