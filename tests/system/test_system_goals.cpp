@@ -298,10 +298,10 @@ TEST(SystemGoals, CorridorStaticRejectPreemptCtrlCThenFarEnd) {
   run.expectCleanExit();
 }
 
-// Disabled: the graph passed 7 of about 10 runs this evening (3 collisions with the box in the
-// others, the demo's among them); the in-process acceptance (tests/navigation_sim, moving_headon)
-// collides in 16-19 of 20 seeds. A test that fails a third of the time is no gate: enable it
-// with the head-on acceptance (docs/control.md, Closed-loop acceptance).
+// Disabled: the scenario file's box runs at 0.4 m/s, between the in-process acceptance's two
+// speeds (0.3 and 0.5 m/s, both passing with the refuge); at 0.4 the robot is hit in the second
+// encounter in-process (5 of 5 seeds) and over DDS (2 of 2 runs on 2026-12-18; docs/control.md,
+// Closed-loop acceptance). Enable it when 0.4 passes too.
 TEST(SystemGoals, DISABLED_MovingHeadOnFarEndSucceeds) {
   GoalRun run("moving_headon");
   ASSERT_TRUE(run.ready()) << run.output();
