@@ -2,6 +2,7 @@
 // "<node name>: <task>" naming (diagnostic_updater's), instead of a loop per test.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -23,6 +24,11 @@ struct DiagnosticCopy {
   std::string value(const std::string& key) const {
     const auto it = values.find(key);
     return it == values.end() ? std::string() : it->second;
+  }
+  // A number, NaN when absent.
+  double number(const std::string& key) const {
+    const auto it = values.find(key);
+    return it == values.end() ? std::nan("") : std::stod(it->second);
   }
   // An integer value (a counter), -1 when absent.
   long long counter(const std::string& key) const {

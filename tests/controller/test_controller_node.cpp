@@ -40,6 +40,7 @@
 #include "amr/runtime/node.hpp"
 #include "amr/runtime/time.hpp"
 #include "amr/runtime/topics.hpp"
+#include "diagnostics.hpp"
 #include "process.hpp"
 #include "spin.hpp"
 
@@ -72,15 +73,7 @@ struct Status {
   std::int64_t points_stamp_ns = -1;
 };
 
-struct Diag {
-  std::uint8_t level = 0;
-  std::string message;
-  std::map<std::string, std::string> values;
-  double number(const std::string& key) const {
-    const auto it = values.find(key);
-    return it == values.end() ? NAN : std::stod(it->second);
-  }
-};
+using Diag = amr::test::DiagnosticCopy;
 
 class Rig {
  public:
@@ -123,17 +116,9 @@ class Rig {
     diag_sub_ = node->createSubscription(
         amr::topics::kDiagnostics,
         [this](const amr::msg::DiagnosticArray& a, const amr::dds::SampleInfo&) {
-          const std::string prefix = "controller: ";
-          for (const auto& st : amr::dds::view(a.status)) {
-            const std::string name(amr::dds::view(st.name));
-            if (name.rfind(prefix, 0) != 0) continue;
-            Diag d;
-            d.level = st.level;
-            d.message = std::string(amr::dds::view(st.message));
-            for (const auto& kv : amr::dds::view(st.values))
-              d.values[std::string(amr::dds::view(kv.key))] = std::string(amr::dds::view(kv.value));
-            diags[name.substr(prefix.size())] = d;
-          }
+          amr::test::forEachStatus(a, "controller: ", [this](const std::string& task, Diag d) {
+            diags[task] = std::move(d);
+          });
         });
   }
 
