@@ -10,6 +10,8 @@ simulator:
     publish_odom_tf: false  # amr_odom_fusion owns odom -> base_footprint
     lidar:
       rate_hz: 7.0
+    body:
+      max_linear_decel_mps2: 2.0  # a base brakes harder than it accelerates (1 m/s^2)
 robot_state_publisher:
   ros__parameters:
     use_sim_time: true

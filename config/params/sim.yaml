@@ -14,6 +14,8 @@ simulator:
     publish_odom_tf: true
     lidar:
       rate_hz: 7.0
+    body:
+      max_linear_decel_mps2: 2.0  # a base brakes harder than it accelerates (1 m/s^2)
     camera:
       rate_hz: 15.0
 robot_state_publisher:

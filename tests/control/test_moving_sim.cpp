@@ -377,9 +377,10 @@ TEST(MovingSim, StaticScenariosPass) {
 TEST(MovingSim, StaticObstaclesMisflaggedMovingDoNotMakeItWobble) {
   // corridor_static with its four static obstacles given as tracks flagged moving, with the
   // tracker's velocity noise (RMS 0.085 m/s): min_track_speed_mps (0.15) drops nearly all, so
-  // the command's sideways changes stay near those of the run without tracks (5.8 against 9.3
+  // the command's sideways changes stay near those of the run without tracks (5.8 against 8.9
   // m/s summed over a run, 10 seeds); with no threshold the velocity term pushes the robot
-  // about (45).
+  // about (45 on 2026-12-17; 14.8 since the refuge and the monitor's track points of
+  // 2026-12-18, which take some of the misflagged tracks' pushes away).
   const std::string scenario = source("config/scenarios/corridor_static.yaml");
   const double none = meanWobble(scenario, {});
   const double kept = meanWobble(scenario, {.static_tracks = true});
@@ -388,7 +389,7 @@ TEST(MovingSim, StaticObstaclesMisflaggedMovingDoNotMakeItWobble) {
   std::printf("wobble (sum |dvy|): no tracks %.2f, misflagged %.2f, misflagged unfiltered %.2f\n",
               none, kept, unfiltered);
   EXPECT_LT(kept, 2.0 * none);
-  EXPECT_GT(unfiltered, 3.0 * kept);
+  EXPECT_GT(unfiltered, 1.5 * kept);
 }
 
 }  // namespace

@@ -63,6 +63,15 @@ void expectKey(const YAML::Node& params, const std::string& file, const std::str
 TEST(NavigationConfig, MirrorsTheShippedParameterFiles) {
   const NavigationStackConfig c = amr::harness::shippedNavigationConfig();
   {
+    // The World as the graph's simulator node runs it.
+    const auto h = amr::harness::navigationHarnessConfig("unused.yaml", 1);
+    for (const char* file : {"demo", "sim"}) {
+      const auto y = section(file, "simulator");
+      KEY(y, file, "body.max_linear_decel_mps2", h.world.body.max_linear_decel_mps2);
+      KEY(y, file, "lidar.rate_hz", h.world.lidar.rate_hz);
+    }
+  }
+  {
     const auto y = section("odom_fusion", "odom_fusion");
     const auto& i = c.odom_fusion.imu;
     const auto& e = c.odom_fusion.ekf;

@@ -171,9 +171,9 @@ TEST(WorldBody, CommandTimeoutStopsTheRobotOnce) {
   EXPECT_EQ(timeouts[0].stamp_ns, 200'000'000);  // exactly cmd_timeout after the command
   const RobotTruth truth = world.truth();
   EXPECT_EQ(truth.twist_body, geometry::Twist2{});
-  // Accelerated for 0.2 s (to 0.2 m/s), then braked at 2 m/s^2 (max_linear_decel_mps2):
-  // 0.02 + 0.01 m.
-  EXPECT_NEAR(truth.pose.x, 2.03, 1e-3);
+  // Accelerated for 0.2 s (to 0.2 m/s), then braked at 1 m/s^2 (max_linear_decel_mps2's
+  // default): 0.02 + 0.02 m.
+  EXPECT_NEAR(truth.pose.x, 2.04, 1e-3);
   // A new command restarts the base and arms the timeout again.
   world.setCommand({0.5, 0.0, 0.0});
   world.step(0.1);

@@ -37,8 +37,8 @@ constexpr double kRate = 2.0;  // as test_system_navigation: the graph keeps x2 
 // Ground truth below these counts as stopped (the simulator's noise-free twist).
 constexpr double kStoppedMps = 0.02;
 constexpr double kStoppedRadps = 0.05;
-// The simulator's braking limit (amr::simulation body max_linear_decel_mps2, sim.yaml keeps the
-// default): from 0.5 m/s the base needs 0.25 s of the 0.5 s to stop.
+// The simulator's braking limit (body.max_linear_decel_mps2 in config/params/demo.yaml): from
+// 0.5 m/s the base needs 0.25 s of the 0.5 s to stop.
 constexpr double kBrakeMps2 = 2.0;
 
 struct NavSample {

@@ -206,6 +206,9 @@ HarnessConfig navigationHarnessConfig(const std::filesystem::path& scenario_file
   c.seed = seed;
   c.wheel_odom_tf = false;
   c.world.camera.enabled = false;
+  // As the simulator node of the graph (config/params/demo.yaml; test
+  // NavigationConfig.MirrorsTheShippedParameterFiles): a base brakes harder than it accelerates.
+  c.world.body.max_linear_decel_mps2 = 2.0;
   return c;
 }
 

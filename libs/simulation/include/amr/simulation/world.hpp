@@ -90,9 +90,10 @@ struct OdometryParams {
 struct BodyParams {
   double max_linear_accel_mps2 = 1.0;  // on body x and y (overrides limits.max_accel_*)
   // Braking on body x and y (the command slows the body without reversing it: a zero command,
-  // the command timeout): a base brakes harder than it accelerates (Nav2's velocity smoother's
-  // default decel 2.5 m/s^2); from 0.5 m/s, 0.25 s.
-  double max_linear_decel_mps2 = 2.0;
+  // the command timeout). The default is the acceleration limit (what the in-process harness and
+  // its acceptance figures use); the simulator node's configs set a base's harder braking, 2 m/s^2
+  // (Nav2's velocity smoother's default decel is 2.5): from 0.5 m/s, 0.25 s.
+  double max_linear_decel_mps2 = 1.0;
   double max_angular_accel_radps2 = 2.0;  // overrides limits.max_accel_wz_radps2
   double cmd_timeout_s = 0.2;             // base stops when no command for this long
   kinematics::VelocityLimits limits;
